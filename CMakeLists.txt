@@ -34,6 +34,7 @@ endif()
 
 set(WB_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 add_subdirectory(engine)
+add_subdirectory(server)
 
 if(WB_BUILD_TESTS)
   enable_testing()

@@ -25,3 +25,28 @@ endforeach()
 
 # dependency direction of the engine layers (DESIGN.md)
 add_test(NAME engine_layers COMMAND ${WB_SOURCE_DIR}/scripts/check-layers.sh)
+
+# the service: queue and store unit tests (in process), and HTTP, security and crash tests
+# against the real wingbeat-server binary on an ephemeral port
+find_path(WB_HTTPLIB_INCLUDE httplib.h REQUIRED)
+find_library(WB_HTTPLIB_LIBRARY cpp-httplib REQUIRED)
+foreach(dir queue http resilience)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/${dir}/*_test.cpp)
+  if(srcs)
+    add_executable(test_server_${dir} ${srcs})
+    target_link_libraries(test_server_${dir} PRIVATE wbs_workers GTest::gtest GTest::gtest_main
+      wb_warnings)
+    target_include_directories(test_server_${dir} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
+    target_include_directories(test_server_${dir} SYSTEM PRIVATE ${WB_HTTPLIB_INCLUDE})
+    target_compile_definitions(test_server_${dir} PRIVATE
+      WB_SERVER_PATH="$<TARGET_FILE:wingbeat-server>"
+      WB_CLI_PATH="$<TARGET_FILE:wingbeat>")
+    add_dependencies(test_server_${dir} wingbeat-server wingbeat)
+    gtest_discover_tests(test_server_${dir} DISCOVERY_TIMEOUT 60)
+  endif()
+endforeach()
+foreach(t test_server_http test_server_resilience)
+  if(TARGET ${t})
+    target_link_libraries(${t} PRIVATE ${WB_HTTPLIB_LIBRARY})
+  endif()
+endforeach()

@@ -8,7 +8,10 @@
 #include "study/run.hpp"
 #include "study/spec.hpp"
 
+#include <algorithm>
 #include <csignal>
+#include <cstdio>
+#include <unistd.h>
 #include <cstring>
 #include <iostream>
 
@@ -22,7 +25,7 @@ int usage(std::ostream &out, int code) {
          "  wingbeat presets\n"
          "  wingbeat validate SPEC.json [--set /json/pointer=value ...]\n"
          "  wingbeat run (SPEC.json | --preset ID) [--set /json/pointer=value ...] --out DIR "
-         "[--quiet]\n"
+         "[--quiet] [--progress-fd FD]\n"
          "  wingbeat schema (run_spec | result)\n"
          "Exit codes: 0 ok, 1 run failed, 2 invalid input, 64 usage.\n";
   return code;
@@ -65,6 +68,7 @@ int main(int argc, char **argv) {
     std::filesystem::path base_dir = ".", out_dir;
     std::vector<std::string> sets;
     bool have_spec = false, quiet = false;
+    int progress_fd = -1;
     for (int i = 2; i < argc; ++i) {
       const std::string a = argv[i];
       auto next = [&](const char *what) -> std::string {
@@ -85,6 +89,13 @@ int main(int argc, char **argv) {
         out_dir = next("a directory");
       } else if (a == "--quiet") {
         quiet = true;
+      } else if (a == "--progress-fd") {
+        const std::string v = next("a file descriptor");
+        progress_fd = std::atoi(v.c_str());
+        if (progress_fd < 1 || std::to_string(progress_fd) != v) {
+          std::cerr << "wingbeat: --progress-fd needs a file descriptor number\n";
+          return usage(std::cerr, 64);
+        }
       } else if (!a.empty() && a[0] != '-' && !have_spec) {
         spec = wb::read_json_file(a);
         base_dir = std::filesystem::path(a).parent_path();
@@ -112,6 +123,14 @@ int main(int argc, char **argv) {
     std::signal(SIGTERM, on_signal);
     wb::RunControl control;
     control.stop = &g_stop;
+    if (progress_fd > 0)
+      control.progress = [progress_fd](double fraction, const std::string &message) {
+        // one line per report: "fraction<TAB>message" (read by the server's child executor)
+        char buf[256];
+        const int n = std::snprintf(buf, sizeof buf, "%.4f\t%.200s\n", fraction, message.c_str());
+        if (n > 0 && ::write(progress_fd, buf, static_cast<std::size_t>(std::min(n, 255))) < 0) {
+        }
+      };
     const wb::RunResult res = wb::run_quasi_steady(cfg, control);
     if (res.status != wb::RunStatus::kSucceeded) {
       std::cerr << "wingbeat: run "

@@ -6,5 +6,6 @@
 
 namespace wb {
 const std::map<std::string, std::string> &embedded_presets(); // id -> JSON text
-const std::string &embedded_schema(const std::string &name);  // "run_spec", "result"
+// "run_spec", "result", ...; the empty name gives every name, one per line
+const std::string &embedded_schema(const std::string &name);
 } // namespace wb

@@ -1,0 +1,81 @@
+#include "api/api.hpp"
+
+#include <ctime>
+
+namespace wb::api {
+
+std::string reason_phrase(int s) {
+  switch (s) {
+  case 200: return "OK";
+  case 202: return "Accepted";
+  case 304: return "Not Modified";
+  case 400: return "Bad Request";
+  case 401: return "Unauthorized";
+  case 403: return "Forbidden";
+  case 404: return "Not Found";
+  case 405: return "Method Not Allowed";
+  case 409: return "Conflict";
+  case 411: return "Length Required";
+  case 413: return "Content Too Large";
+  case 415: return "Unsupported Media Type";
+  case 422: return "Unprocessable Content";
+  case 429: return "Too Many Requests";
+  case 503: return "Service Unavailable";
+  default: return s >= 500 ? "Internal Server Error" : "Error";
+  }
+}
+
+Response problem_response(const ApiError &e) {
+  nlohmann::json doc = {{"type", "about:blank"},
+                        {"title", e.title.empty() ? reason_phrase(e.status) : e.title},
+                        {"status", e.status},
+                        {"detail", e.detail}};
+  if (!e.errors.empty()) {
+    nlohmann::json errs = nlohmann::json::array();
+    for (const auto &p : e.errors)
+      errs.push_back({{"path", p.pointer}, {"message", p.message}});
+    doc["errors"] = errs;
+  }
+  Response r;
+  r.status = e.status;
+  r.content_type = "application/problem+json";
+  r.body = doc.dump();
+  r.headers = e.headers;
+  return r;
+}
+
+std::string iso8601_ms(std::int64_t ms) {
+  const std::time_t t = static_cast<std::time_t>(ms / 1000);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
+                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec,
+                static_cast<int>(ms % 1000));
+  return buf;
+}
+
+Api::Api(ApiConfig cfg, queue::JobQueue &q, store::ReaderPool &readers,
+         const workers::ArtifactStore &artifacts, const workers::WorkerPool *pool,
+         const HttpMetrics &http_metrics)
+    : cfg_(std::move(cfg)), q_(q), readers_(readers), artifacts_(artifacts), pool_(pool),
+      http_metrics_(http_metrics) {}
+
+std::int64_t Api::id_param(const Request &req, const char *what) {
+  auto it = req.params.find("id");
+  const std::string s = it == req.params.end() ? "" : it->second;
+  std::int64_t v = 0;
+  bool ok = !s.empty() && s.size() <= 18;
+  for (char c : s) {
+    if (c < '0' || c > '9') {
+      ok = false;
+      break;
+    }
+    v = v * 10 + (c - '0');
+  }
+  if (!ok || v <= 0)
+    fail(404, "Not Found", std::string("no ") + what + " '" + s.substr(0, 40) + "'");
+  return v;
+}
+
+} // namespace wb::api
