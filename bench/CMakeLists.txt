@@ -3,3 +3,12 @@ find_package(benchmark REQUIRED)
 
 add_executable(wb_bench bench_blade_element.cpp)
 target_link_libraries(wb_bench PRIVATE wb_study benchmark::benchmark wb_warnings)
+
+# wb_load: HTTP load test of wingbeat-server (bench/load.sh)
+find_path(WB_BENCH_HTTPLIB_INCLUDE httplib.h REQUIRED)
+find_library(WB_BENCH_HTTPLIB_LIBRARY cpp-httplib REQUIRED)
+find_package(Threads REQUIRED)
+add_executable(wb_load load_client.cpp)
+target_include_directories(wb_load SYSTEM PRIVATE ${WB_BENCH_HTTPLIB_INCLUDE})
+target_link_libraries(wb_load PRIVATE ${WB_BENCH_HTTPLIB_LIBRARY} nlohmann_json::nlohmann_json
+  Threads::Threads wb_warnings)

@@ -23,5 +23,33 @@ if grep -lE '#include <(nlohmann|httplib|sqlite3)' core/* model/* kinematics/* a
   echo "layer violation: JSON/HTTP/SQLite included below study/"
   bad=1
 fi
+# server/: store <- queue <- workers <- api <- http <- main.cpp; only http/ includes httplib.h;
+# the engine is reached through study/ only
+cd ../server
+sorder=(store queue workers api http)
+srank() { local i; for i in "${!sorder[@]}"; do [ "${sorder[$i]}" = "$1" ] && echo "$i" && return; done; echo -1; }
+for layer in "${sorder[@]}"; do
+  r=$(srank "$layer")
+  while IFS= read -r line; do
+    file=${line%%:*}
+    inc=$(sed -E 's/.*#include "([a-z_]+)\/.*/\1/' <<<"$line")
+    ri=$(srank "$inc")
+    if [ "$ri" -gt "$r" ]; then
+      echo "layer violation: server/$file includes $inc/ (a layer to the right of $layer/)"
+      bad=1
+    fi
+    case "$inc" in
+      core|model|kinematics|aero|energetics|cli)
+        if [ "$inc" != core ] || ! grep -q 'core/error.hpp' <<<"$line"; then
+          echo "layer violation: server/$file includes engine/$inc/ (the server uses study/ only)"
+          bad=1
+        fi ;;
+    esac
+  done < <(grep -HE '#include "[a-z_]+/' "$layer"/*.hpp "$layer"/*.cpp 2>/dev/null || true)
+done
+if grep -lE '#include <httplib' --include='*.?pp' -r . | grep -v '^./http/'; then
+  echo "layer violation: httplib.h included outside server/http/"
+  bad=1
+fi
 [ "$bad" -eq 0 ] && echo "layers: ok"
 exit "$bad"

@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config git
   libeigen3-dev nlohmann-json3-dev libvalijson-dev
+  libsqlite3-dev sqlite3 libcpp-httplib-dev libssl-dev curl
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format
 )

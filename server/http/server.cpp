@@ -67,6 +67,7 @@ HttpServer::HttpServer(HttpConfig cfg, api::Api &api, api::HttpMetrics &metrics)
   srv.set_payload_max_length(impl_->cfg.max_body_bytes);
   srv.set_keep_alive_timeout(impl_->cfg.keep_alive_s);
   srv.set_keep_alive_max_count(1000);
+  srv.set_tcp_nodelay(true); // headers and body are separate writes: no Nagle + delayed-ACK stall
   srv.set_read_timeout(impl_->cfg.read_timeout_s, 0);
   srv.set_write_timeout(impl_->cfg.write_timeout_s, 0);
 
