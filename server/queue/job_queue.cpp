@@ -179,7 +179,8 @@ JobQueue::FinishClaim JobQueue::finish_and_claim(const std::optional<Finish> &do
           "lease_expires=?2+?3, heartbeat_at=?2, claimed_at=?2, "
           "started_at=COALESCE(started_at, ?2), updated_at=?2, version=version+1, progress=0, "
           "progress_message='started', progress_at=?2 "
-          "WHERE id = (SELECT id FROM runs WHERE state IN ('queued','retry_wait') AND "
+          "WHERE id = (SELECT id FROM runs INDEXED BY runs_claim WHERE state IN "
+          "('queued','retry_wait') AND "
           "cancel_requested=0 AND run_after<=?2 ORDER BY priority DESC, run_after, id LIMIT 1) "
           "RETURNING id, attempt, kind, resolved_json, time_limit_s, work");
       s.bind(1, owner).bind(2, now).bind(3, static_cast<std::int64_t>(limits_.lease_s * 1000));
