@@ -12,3 +12,6 @@ add_executable(wb_load load_client.cpp)
 target_include_directories(wb_load SYSTEM PRIVATE ${WB_BENCH_HTTPLIB_INCLUDE})
 target_link_libraries(wb_load PRIVATE ${WB_BENCH_HTTPLIB_LIBRARY} nlohmann_json::nlohmann_json
   Threads::Threads wb_warnings)
+
+add_executable(wb_bench_service bench_service.cpp)
+target_link_libraries(wb_bench_service PRIVATE wbs_workers benchmark::benchmark wb_warnings)

@@ -42,6 +42,7 @@ struct Options {
   std::size_t max_body = 1 << 20;
   double lease_s = 30, heartbeat_s = 1, drain_s = 10;
   double child_threshold = 2e6;
+  int commit_batch = 1024;
   std::size_t child_memory_mb = 4096;
   std::string token_file, engine, web;
   bool quiet = false;
@@ -71,6 +72,8 @@ struct Options {
          "  --child-memory-mb N    address-space limit of a child (WINGBEAT_CHILD_MEMORY_MB, 4096)\n"
          "  --engine PATH          the wingbeat binary for child runs (WINGBEAT_ENGINE)\n"
          "  --web DIR              static front end at / (WINGBEAT_WEB)\n"
+         "  --max-commit-batch N   write operations per group commit (WINGBEAT_MAX_COMMIT_BATCH,\n"
+         "                         1024; 1 = one commit per operation, for comparison)\n"
          "  --quiet                no start-up banner\n";
   std::exit(code);
 }
@@ -122,6 +125,8 @@ Options parse(int argc, char **argv) {
        [&](auto v) { o.child_memory_mb = std::size_t(to_number("--child-memory-mb", v)); }},
       {"--engine", "WINGBEAT_ENGINE", [&](auto v) { o.engine = v; }},
       {"--web", "WINGBEAT_WEB", [&](auto v) { o.web = v; }},
+      {"--max-commit-batch", "WINGBEAT_MAX_COMMIT_BATCH",
+       [&](auto v) { o.commit_batch = std::max(1, int(to_number("--max-commit-batch", v))); }},
   };
   for (const auto &s : specs)
     if (const char *e = std::getenv(s.env))
@@ -251,7 +256,7 @@ int main(int argc, char **argv) {
       wb::store::migrate(db);
     }
     const std::string boot_id = random_hex(8);
-    wb::queue::Writer writer(db_path);
+    wb::queue::Writer writer(db_path, o.commit_batch);
     wb::queue::Limits limits;
     limits.max_queued = o.max_queued;
     limits.max_retries = o.max_retries;

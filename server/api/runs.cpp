@@ -245,7 +245,7 @@ Response Api::get_run(const Request &req) {
     const std::string baseline = inm.empty() ? first_etag : inm;
     const auto now = std::chrono::steady_clock::now();
     const bool changed = etag != baseline;
-    if (changed || now >= deadline || wait_s == 0 ||
+    if (changed || now >= deadline || wait_s == 0 || !ready_.load() ||
         queue::is_terminal(view.value("status", ""))) {
       Response r;
       if (!changed && !inm.empty() && etag == inm) {
