@@ -51,7 +51,8 @@ struct Options {
 [[noreturn]] void usage(int code) {
   (code ? std::cerr : std::cout)
       << "usage: wingbeat-server [options]   (environment variable in brackets)\n"
-         "  --listen HOST:PORT     address (WINGBEAT_LISTEN, default 127.0.0.1:8080; port 0 = any)\n"
+         "  --listen HOST:PORT     address (WINGBEAT_LISTEN, default 127.0.0.1:8080; port 0 = "
+         "any)\n"
          "  --data DIR             database and artifacts (WINGBEAT_DATA, default ./var)\n"
          "  --workers N            engine workers (WINGBEAT_WORKERS, default: CPU count)\n"
          "  --http-threads N       connection threads (WINGBEAT_HTTP_THREADS, default 32)\n"
@@ -62,14 +63,16 @@ struct Options {
          "  --max-work N           blade-element evaluations per run (WINGBEAT_MAX_WORK, 2e8)\n"
          "  --max-body BYTES       request body limit (WINGBEAT_MAX_BODY, 1048576)\n"
          "  --time-limit S         default per-run time limit (WINGBEAT_TIME_LIMIT, 600)\n"
-         "  --max-time-limit S     largest time limit a request may ask (WINGBEAT_MAX_TIME_LIMIT, 3600)\n"
+         "  --max-time-limit S     largest time limit a request may ask (WINGBEAT_MAX_TIME_LIMIT, "
+         "3600)\n"
          "  --max-retries N        infrastructure retries (WINGBEAT_MAX_RETRIES, 3)\n"
          "  --lease S              lease length (WINGBEAT_LEASE, 30)\n"
          "  --heartbeat S          heartbeat and progress interval (WINGBEAT_HEARTBEAT, 1)\n"
          "  --drain S              grace for running jobs at stop (WINGBEAT_DRAIN, 10)\n"
          "  --child-threshold N    runs above N evaluations go to a child process\n"
          "                         (WINGBEAT_CHILD_THRESHOLD, 2e6; 0 = every run)\n"
-         "  --child-memory-mb N    address-space limit of a child (WINGBEAT_CHILD_MEMORY_MB, 4096)\n"
+         "  --child-memory-mb N    address-space limit of a child (WINGBEAT_CHILD_MEMORY_MB, "
+         "4096)\n"
          "  --engine PATH          the wingbeat binary for child runs (WINGBEAT_ENGINE)\n"
          "  --web DIR              static front end at / (WINGBEAT_WEB)\n"
          "  --max-commit-batch N   write operations per group commit (WINGBEAT_MAX_COMMIT_BATCH,\n"
@@ -82,8 +85,7 @@ double to_number(const std::string &flag, const std::string &v) {
   char *end = nullptr;
   const double d = std::strtod(v.c_str(), &end);
   if (v.empty() || *end != '\0' || !(d >= 0)) {
-    std::cerr << "wingbeat-server: " << flag << " needs a non-negative number, got '" << v
-              << "'\n";
+    std::cerr << "wingbeat-server: " << flag << " needs a non-negative number, got '" << v << "'\n";
     std::exit(64);
   }
   return d;
@@ -98,7 +100,8 @@ Options parse(int argc, char **argv) {
   std::vector<Spec> specs = {
       {"--listen", "WINGBEAT_LISTEN", [&](auto v) { o.listen = v; }},
       {"--data", "WINGBEAT_DATA", [&](auto v) { o.data = v; }},
-      {"--workers", "WINGBEAT_WORKERS", [&](auto v) { o.workers = int(to_number("--workers", v)); }},
+      {"--workers", "WINGBEAT_WORKERS",
+       [&](auto v) { o.workers = int(to_number("--workers", v)); }},
       {"--http-threads", "WINGBEAT_HTTP_THREADS",
        [&](auto v) { o.http_threads = int(to_number("--http-threads", v)); }},
       {"--token-file", "WINGBEAT_TOKEN_FILE", [&](auto v) { o.token_file = v; }},
@@ -245,6 +248,11 @@ int main(int argc, char **argv) {
       std::cerr << "wingbeat-server: another server is using " << o.data << "\n";
       return 2;
     }
+    // scratch folders of attempts that died with an earlier server (this one holds the lock)
+    for (const auto &e : fs::directory_iterator(fs::path(o.data) / "tmp")) {
+      std::error_code ec;
+      fs::remove_all(e.path(), ec);
+    }
     const std::string db_path = (fs::path(o.data) / "wingbeat.db").string();
     {
       wb::store::Db db(db_path);
@@ -299,8 +307,8 @@ int main(int argc, char **argv) {
       std::cout << "wingbeat-server " << ac.version << ": listening on http://" << hc.host << ":"
                 << port << "/  (data " << fs::absolute(o.data).string() << ", " << o.workers
                 << " workers" << (hc.token_sha256.empty() ? "" : ", bearer token required")
-                << (reclaimed ? ", reclaimed " + std::to_string(reclaimed) + " runs" : "")
-                << ")" << std::endl;
+                << (reclaimed ? ", reclaimed " + std::to_string(reclaimed) + " runs" : "") << ")"
+                << std::endl;
     else
       std::cout << "listening on " << hc.host << ":" << port << std::endl;
 

@@ -37,7 +37,9 @@ Response Api::list_presets(const Request &) {
 }
 
 Response Api::get_preset(const Request &req) {
-  const auto it = req.params.find("name");
+  auto it = req.params.find("name");
+  if (it == req.params.end())
+    it = req.params.find("id");
   const std::string name = it == req.params.end() ? "" : it->second;
   const auto &ps = presets();
   const auto p = ps.find(name);
@@ -65,7 +67,9 @@ Response Api::list_schemas(const Request &) {
 }
 
 Response Api::get_schema(const Request &req) {
-  const auto it = req.params.find("name");
+  auto it = req.params.find("name");
+  if (it == req.params.end())
+    it = req.params.find("id");
   const std::string name = it == req.params.end() ? "" : it->second;
   for (const auto &n : schema_names())
     if (n == name) {

@@ -6,22 +6,38 @@ namespace wb::api {
 
 std::string reason_phrase(int s) {
   switch (s) {
-  case 200: return "OK";
-  case 202: return "Accepted";
-  case 304: return "Not Modified";
-  case 400: return "Bad Request";
-  case 401: return "Unauthorized";
-  case 403: return "Forbidden";
-  case 404: return "Not Found";
-  case 405: return "Method Not Allowed";
-  case 409: return "Conflict";
-  case 411: return "Length Required";
-  case 413: return "Content Too Large";
-  case 415: return "Unsupported Media Type";
-  case 422: return "Unprocessable Content";
-  case 429: return "Too Many Requests";
-  case 503: return "Service Unavailable";
-  default: return s >= 500 ? "Internal Server Error" : "Error";
+  case 200:
+    return "OK";
+  case 202:
+    return "Accepted";
+  case 304:
+    return "Not Modified";
+  case 400:
+    return "Bad Request";
+  case 401:
+    return "Unauthorized";
+  case 403:
+    return "Forbidden";
+  case 404:
+    return "Not Found";
+  case 405:
+    return "Method Not Allowed";
+  case 409:
+    return "Conflict";
+  case 411:
+    return "Length Required";
+  case 413:
+    return "Content Too Large";
+  case 415:
+    return "Unsupported Media Type";
+  case 422:
+    return "Unprocessable Content";
+  case 429:
+    return "Too Many Requests";
+  case 503:
+    return "Service Unavailable";
+  default:
+    return s >= 500 ? "Internal Server Error" : "Error";
   }
 }
 
@@ -39,7 +55,7 @@ Response problem_response(const ApiError &e) {
   Response r;
   r.status = e.status;
   r.content_type = "application/problem+json";
-  r.body = doc.dump();
+  r.body = doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   r.headers = e.headers;
   return r;
 }
@@ -67,7 +83,7 @@ std::int64_t Api::id_param(const Request &req, const char *what) {
   std::int64_t v = 0;
   bool ok = !s.empty() && s.size() <= 18;
   for (char c : s) {
-    if (c < '0' || c > '9') {
+    if (!ok || c < '0' || c > '9') {
       ok = false;
       break;
     }

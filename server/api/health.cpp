@@ -85,8 +85,8 @@ Response Api::metrics(const Request &) {
   out << "# HELP wingbeat_http_requests_total HTTP requests answered, by method and code.\n"
          "# TYPE wingbeat_http_requests_total counter\n";
   for (const auto &[k, n] : http_metrics_.snapshot())
-    out << "wingbeat_http_requests_total{method=\"" << k.first << "\",code=\"" << k.second
-        << "\"} " << n << "\n";
+    out << "wingbeat_http_requests_total{method=\"" << k.first << "\",code=\"" << k.second << "\"} "
+        << n << "\n";
   const auto ws = q_writer_stats_ ? q_writer_stats_() : queue::Writer::Stats{};
   out << "# HELP wingbeat_db_transactions_total Write transactions (group commits).\n"
          "# TYPE wingbeat_db_transactions_total counter\nwingbeat_db_transactions_total "

@@ -107,8 +107,8 @@ Response Api::submit_run(const Request &req) {
       if (it.key() != "spec" && it.key() != "time_limit_s" && it.key() != "priority")
         problems.push_back({"/" + pointer_token(it.key()),
                             "unknown member; the envelope has spec, time_limit_s, priority"});
-    time_limit = number_member(body, "time_limit_s", time_limit, 0.001, cfg_.max_time_limit_s,
-                               problems);
+    time_limit =
+        number_member(body, "time_limit_s", time_limit, 0.001, cfg_.max_time_limit_s, problems);
     priority = number_member(body, "priority", 0, -100, 100, problems);
     if (!body["spec"].is_object())
       problems.push_back({"/spec", "must be a run spec object"});
@@ -127,7 +127,8 @@ Response Api::submit_run(const Request &req) {
   const queue::SubmitResult r = q_.submit(p.run);
   switch (r.status) {
   case queue::SubmitResult::kQueueFull: {
-    ApiError e{429, "Too Many Requests",
+    ApiError e{429,
+               "Too Many Requests",
                "the queue holds its limit of " + std::to_string(q_.limits().max_queued) +
                    " waiting runs; try again later",
                {},
@@ -188,8 +189,7 @@ json Api::run_view(store::Db &db, std::int64_t id, std::string *etag) {
                                    {"href", "/v1/sweeps/" + std::to_string(s.i64(5))}};
   if (!s.is_null(7))
     v["parameters"] = json::parse(s.text(7));
-  v["error"] = s.is_null(16) ? json(nullptr)
-                             : json{{"code", s.text(16)}, {"message", s.text(17)}};
+  v["error"] = s.is_null(16) ? json(nullptr) : json{{"code", s.text(16)}, {"message", s.text(17)}};
   json links = {{"self", href}, {"cancel", href + "/cancel"}};
   if (s.text(3) == "succeeded") {
     links["result"] = href + "/result";
@@ -258,8 +258,7 @@ Response Api::get_run(const Request &req) {
       r.headers.push_back({"Cache-Control", "no-cache"});
       return r;
     }
-    const auto left =
-        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now).count();
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now).count();
     q_.wait_for_change(seen, static_cast<int>(std::min<long long>(left, 1000)));
   }
 }
@@ -395,8 +394,9 @@ Response Api::get_result(const Request &req) {
     fail(404, "Not Found", "no run " + std::to_string(id));
   if (s.is_null(1))
     fail(409, "Conflict",
-         "run " + std::to_string(id) + " is " + s.text(0) + "; a result exists only once it "
-                                                            "succeeded");
+         "run " + std::to_string(id) + " is " + s.text(0) +
+             "; a result exists only once it "
+             "succeeded");
   Response r;
   r.body = s.text(1);
   r.headers.push_back({"Link", "<" + run_href(id) + "/artifacts>; rel=\"artifacts\""});

@@ -97,8 +97,8 @@ Response Api::submit_sweep(const Request &req) {
   for (auto it = body.begin(); it != body.end(); ++it)
     if (it.key() != "base" && it.key() != "parameters" && it.key() != "mode" &&
         it.key() != "time_limit_s")
-      problems.push_back({"/" + pointer_token(it.key()),
-                          "unknown member (base, parameters, mode, time_limit_s)"});
+      problems.push_back(
+          {"/" + pointer_token(it.key()), "unknown member (base, parameters, mode, time_limit_s)"});
   if (!body.contains("base") || !body["base"].is_object())
     problems.push_back({"/base", "required: the run spec every member starts from"});
   const std::string mode = body.value("mode", "grid");
@@ -132,8 +132,7 @@ Response Api::submit_sweep(const Request &req) {
         problems.push_back({at + "/path", "the preset is chosen in base, not swept"});
       else if (!seen.insert(p["path"].get<std::string>()).second)
         problems.push_back({at + "/path", "this path is already swept"});
-      if (!p.is_object() || !p.contains("values") || !p["values"].is_array() ||
-          p["values"].empty())
+      if (!p.is_object() || !p.contains("values") || !p["values"].is_array() || p["values"].empty())
         problems.push_back({at + "/values", "must be a non-empty array of values"});
       if (p.is_object())
         for (auto it = p.begin(); it != p.end(); ++it)
@@ -208,9 +207,12 @@ Response Api::submit_sweep(const Request &req) {
   }
   const auto r = q_.submit_sweep(mode, body["base"].dump(), params.dump(), std::move(members));
   if (r.queue_full) {
-    ApiError e{429, "Too Many Requests",
-               "the sweep's " + std::to_string(count) + " runs would take the queue past its "
-               "limit of " + std::to_string(q_.limits().max_queued) + " waiting runs",
+    ApiError e{429,
+               "Too Many Requests",
+               "the sweep's " + std::to_string(count) +
+                   " runs would take the queue past its "
+                   "limit of " +
+                   std::to_string(q_.limits().max_queued) + " waiting runs",
                {},
                {{"Retry-After", "30"}}};
     throw e;
@@ -256,9 +258,8 @@ Response Api::get_sweep(const Request &req) {
   out["counts"] = counts;
   out["done"] = terminal == out["size"].get<std::int64_t>();
   const std::string href = "/v1/sweeps/" + std::to_string(id);
-  out["links"] = {{"self", href},
-                  {"table", href + "/table"},
-                  {"runs", "/v1/runs?sweep=" + std::to_string(id)}};
+  out["links"] = {
+      {"self", href}, {"table", href + "/table"}, {"runs", "/v1/runs?sweep=" + std::to_string(id)}};
   return json_response(200, out);
 }
 
@@ -335,8 +336,8 @@ Response Api::sweep_table(const Request &req) {
   std::vector<Problem> problems;
   for (const auto &f : chosen) {
     if (!valid_field(f))
-      problems.push_back({"", "fields: '" + f.substr(0, 60) +
-                                  "' is not a summary key or parameter path"});
+      problems.push_back(
+          {"", "fields: '" + f.substr(0, 60) + "' is not a summary key or parameter path"});
     else if (std::find(fields.begin(), fields.end(), f) == fields.end())
       fields.push_back(f);
   }

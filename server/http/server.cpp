@@ -56,6 +56,24 @@ void write_problem(httplib::Response &res, const api::ApiError &e) {
   write(res, api::problem_response(e));
 }
 
+// A request refused before its body was read leaves the body on the connection, and
+// cpp-httplib 0.11.4 would read it as the next request (it keeps the connection whatever the
+// response says). A content provider that returns false once the body is out makes the
+// library close the connection after this response.
+void write_problem_and_close(httplib::Response &res, const api::ApiError &e) {
+  const api::Response p = api::problem_response(e);
+  res.status = p.status;
+  for (const auto &[k, v] : p.headers)
+    res.set_header(k, v);
+  res.set_header("Connection", "close");
+  auto body = std::make_shared<std::string>(p.body);
+  res.set_content_provider(body->size(), p.content_type,
+                           [body](size_t offset, size_t length, httplib::DataSink &sink) {
+                             sink.write(body->data() + offset, length);
+                             return false;
+                           });
+}
+
 } // namespace
 
 HttpServer::HttpServer(HttpConfig cfg, api::Api &api, api::HttpMetrics &metrics)
@@ -74,35 +92,37 @@ HttpServer::HttpServer(HttpConfig cfg, api::Api &api, api::HttpMetrics &metrics)
   // before routing: refuse bodies the library cannot bound, check the token
   srv.set_pre_routing_handler([im](const httplib::Request &req, httplib::Response &res) {
     if (req.has_header("Transfer-Encoding")) {
-      write_problem(res, {411, "Length Required",
-                          "chunked or otherwise transfer-encoded request bodies are not "
-                          "accepted; send Content-Length",
-                          {},
-                          {}});
+      write_problem_and_close(res, {411,
+                                    "Length Required",
+                                    "chunked or otherwise transfer-encoded request bodies are not "
+                                    "accepted; send Content-Length",
+                                    {},
+                                    {}});
       return httplib::Server::HandlerResponse::Handled;
     }
     if (req.has_header("Content-Encoding")) {
-      write_problem(res, {415, "Unsupported Media Type",
-                          "compressed (Content-Encoding) request bodies are not accepted",
-                          {},
-                          {}});
+      write_problem_and_close(res, {415,
+                                    "Unsupported Media Type",
+                                    "compressed (Content-Encoding) request bodies are not accepted",
+                                    {},
+                                    {}});
       return httplib::Server::HandlerResponse::Handled;
     }
     const bool protected_path = req.path.rfind("/v1", 0) == 0 || req.path == "/metrics";
     if (protected_path && !im->cfg.token_sha256.empty()) {
       const std::string auth = req.get_header_value("Authorization");
       const std::string prefix = "Bearer ";
-      const bool ok =
-          auth.size() > prefix.size() && auth.compare(0, prefix.size(), prefix) == 0 &&
-          constant_time_equal(workers::sha256_hex(auth.substr(prefix.size())),
-                              im->cfg.token_sha256);
+      const bool ok = auth.size() > prefix.size() && auth.compare(0, prefix.size(), prefix) == 0 &&
+                      constant_time_equal(workers::sha256_hex(auth.substr(prefix.size())),
+                                          im->cfg.token_sha256);
       if (!ok) {
-        api::ApiError e{401, "Unauthorized",
+        api::ApiError e{401,
+                        "Unauthorized",
                         auth.empty() ? "this server requires a bearer token"
                                      : "the bearer token is not valid",
                         {},
                         {{"WWW-Authenticate", "Bearer realm=\"wingbeat\""}}};
-        write_problem(res, e);
+        write_problem_and_close(res, e);
         return httplib::Server::HandlerResponse::Handled;
       }
     }
@@ -127,8 +147,11 @@ HttpServer::HttpServer(HttpConfig cfg, api::Api &api, api::HttpMetrics &metrics)
           write_problem(res, {500, "Internal Server Error", "the server could not answer", {}, {}});
         }
       } else {
-        write_problem(res, {411, "Length Required",
-                            "a POST needs a Content-Length header (and a JSON body)", {}, {}});
+        write_problem(res, {411,
+                            "Length Required",
+                            "a POST needs a Content-Length header (and a JSON body)",
+                            {},
+                            {}});
       }
       return httplib::Server::HandlerResponse::Handled;
     }
@@ -145,9 +168,12 @@ HttpServer::HttpServer(HttpConfig cfg, api::Api &api, api::HttpMetrics &metrics)
       } catch (const std::exception &e) {
         std::cerr << "wingbeat-server: " << req.method << " " << req.path << ": " << e.what()
                   << "\n";
-        write_problem(res, {500, "Internal Server Error", "the server could not answer; the "
-                                                          "error is in its log",
-                            {}, {}});
+        write_problem(res, {500,
+                            "Internal Server Error",
+                            "the server could not answer; the "
+                            "error is in its log",
+                            {},
+                            {}});
       } catch (...) {
         write_problem(res, {500, "Internal Server Error", "the server could not answer", {}, {}});
       }
@@ -180,7 +206,8 @@ HttpServer::HttpServer(HttpConfig cfg, api::Api &api, api::HttpMetrics &metrics)
   // anything that reached no route, and every error status the library sets itself (413,
   // 400 for a malformed request line), answers as problem+json too
   srv.set_error_handler([](const httplib::Request &req, httplib::Response &res) {
-    if (res.body.empty() || res.get_header_value("Content-Type") != "application/problem+json") {
+    if (res.content_length_ == 0 &&
+        (res.body.empty() || res.get_header_value("Content-Type") != "application/problem+json")) {
       const int st = res.status == 0 || res.status == -1 ? 500 : res.status;
       std::string detail = st == 404   ? "no resource at " + req.path.substr(0, 200)
                            : st == 413 ? "the request body is larger than this server accepts"

@@ -324,7 +324,10 @@ bool JobQueue::requeue(const Claim &c) {
                         "ELSE 'queued' END, finished_at=CASE WHEN cancel_requested=1 THEN ?1 "
                         "END, run_after=?1, updated_at=?1, version=version+1, lease_owner=NULL, "
                         "lease_expires=NULL, progress=0, progress_message='re-queued at "
-                        "server stop' WHERE id=?2 AND lease_owner=?3 AND attempt=?4 AND "
+                        "server stop', error_code=CASE WHEN cancel_requested=1 THEN 'cancelled' "
+                        "ELSE error_code END, error_message=CASE WHEN cancel_requested=1 THEN "
+                        "'cancelled (the server stopped while it ran)' ELSE error_message END "
+                        "WHERE id=?2 AND lease_owner=?3 AND attempt=?4 AND "
                         "state='running'");
     s.bind(1, now_ms()).bind(2, c.id).bind(3, c.owner).bind(4, c.attempt);
     s.run();
@@ -348,8 +351,8 @@ int JobQueue::reap() {
                           "state='running' AND lease_expires < ?");
       s.bind(1, now);
       while (s.step())
-        rows.push_back({s.i64(0), static_cast<int>(s.i64(1)), static_cast<int>(s.i64(2)),
-                        s.i64(3) != 0});
+        rows.push_back(
+            {s.i64(0), static_cast<int>(s.i64(1)), static_cast<int>(s.i64(2)), s.i64(3) != 0});
     }
     for (const auto &r : rows)
       release_lost(db, r.id, r.retries, r.max_retries, r.cancel, now, "lease_expired",
@@ -376,8 +379,8 @@ int JobQueue::reclaim_other_boots(const std::string &boot_id) {
       const std::string prefix = boot_id + "/";
       s.bind(1, static_cast<std::int64_t>(prefix.size())).bind(2, prefix);
       while (s.step())
-        rows.push_back({s.i64(0), static_cast<int>(s.i64(1)), static_cast<int>(s.i64(2)),
-                        s.i64(3) != 0});
+        rows.push_back(
+            {s.i64(0), static_cast<int>(s.i64(1)), static_cast<int>(s.i64(2)), s.i64(3) != 0});
     }
     for (const auto &r : rows)
       release_lost(db, r.id, r.retries, r.max_retries, r.cancel, now, "server_restart",

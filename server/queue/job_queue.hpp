@@ -22,15 +22,15 @@
 
 namespace wb::queue {
 
-inline constexpr const char *kStates[] = {"queued",    "running",   "retry_wait", "succeeded",
-                                          "failed",    "cancelled", "timed_out"};
+inline constexpr const char *kStates[] = {"queued", "running",   "retry_wait", "succeeded",
+                                          "failed", "cancelled", "timed_out"};
 bool is_terminal(const std::string &state);
 
 struct Limits {
-  int max_queued = 10000;            // queued + retry_wait runs; submissions above -> 429
-  int max_retries = 3;               // infrastructure retries per run
-  double lease_s = 30;               // lease length; heartbeats renew it
-  double backoff_base_s = 1;         // retry delay base * 2^retries, capped, +-25 % jitter
+  int max_queued = 10000;    // queued + retry_wait runs; submissions above -> 429
+  int max_retries = 3;       // infrastructure retries per run
+  double lease_s = 30;       // lease length; heartbeats renew it
+  double backoff_base_s = 1; // retry delay base * 2^retries, capped, +-25 % jitter
   double backoff_max_s = 60;
 };
 
@@ -135,6 +135,7 @@ public:
   // changed runs, and a wait for it to move past `seen`
   std::uint64_t change_count() const { return changes_.load(); }
   bool wait_for_change(std::uint64_t seen, int timeout_ms);
+  void wake() { notify(); } // wakes every waiter (used at stop)
   // hook called (outside the transaction) after a cancel was requested for a running run
   void on_cancel_requested(std::function<void(std::int64_t)> f) { cancel_hook_ = std::move(f); }
 

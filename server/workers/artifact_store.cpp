@@ -76,8 +76,7 @@ queue::ArtifactRecord ArtifactStore::put(std::int64_t run_id, int attempt, const
     r.content = bytes;
     return r;
   }
-  const std::string rel =
-      std::to_string(run_id) + "/a" + std::to_string(attempt) + "/" + name;
+  const std::string rel = std::to_string(run_id) + "/a" + std::to_string(attempt) + "/" + name;
   const std::filesystem::path path = root_ / rel;
   std::filesystem::create_directories(path.parent_path());
   write_durably(path, bytes);

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <poll.h>
 #include <sstream>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <thread>
@@ -24,8 +25,8 @@ namespace {
 std::string problems_text(const SimError &e) {
   std::string s;
   for (const auto &p : e.problems())
-    s += (s.empty() ? "" : "; ") + (p.pointer.empty() ? std::string("(spec)") : p.pointer) +
-         ": " + p.message;
+    s += (s.empty() ? "" : "; ") + (p.pointer.empty() ? std::string("(spec)") : p.pointer) + ": " +
+         p.message;
   return s;
 }
 
@@ -87,6 +88,10 @@ Outcome run_in_thread(const queue::Claim &claim, RunContext &ctx) {
     out.kind = Outcome::kFailed;
     out.error_code = e.kind() == ErrorKind::kNumerical ? "numerical" : "invalid_spec";
     out.error_message = problems_text(e);
+  } catch (const Json::parse_error &e) {
+    out.kind = Outcome::kFailed;
+    out.error_code = "invalid_spec";
+    out.error_message = e.what();
   } catch (const std::bad_alloc &) {
     out.kind = Outcome::kFailed;
     out.error_code = "memory_limit";
@@ -140,16 +145,24 @@ Outcome run_in_child(const queue::Claim &claim, RunContext &ctx, const ChildOpti
   // everything the child needs is prepared before fork: only async-signal-safe calls after
   const std::string engine = opt.engine.string(), spec_path = (dir / "spec.json").string(),
                     out_dir = (dir / "out").string(), log_path = (dir / "engine.log").string();
-  const char *argv[] = {engine.c_str(), "run",          spec_path.c_str(), "--out",
-                        out_dir.c_str(), "--quiet",     "--progress-fd",   "3",
+  const char *argv[] = {engine.c_str(),  "run",     spec_path.c_str(), "--out",
+                        out_dir.c_str(), "--quiet", "--progress-fd",   "3",
                         nullptr};
   const double cpu_limit = claim.time_limit_s + 5;
-  rlimit as{static_cast<rlim_t>(opt.memory_limit_bytes), static_cast<rlim_t>(opt.memory_limit_bytes)};
+  [[maybe_unused]] rlimit as{static_cast<rlim_t>(opt.memory_limit_bytes),
+                             static_cast<rlim_t>(opt.memory_limit_bytes)};
   rlimit cpu{static_cast<rlim_t>(cpu_limit), static_cast<rlim_t>(cpu_limit + 5)};
   const int log_fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const pid_t server_pid = ::getpid();
   const pid_t pid = ::fork();
   if (pid == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL); // the engine dies with the server
+    if (::getppid() != server_pid)
+      ::_exit(127);
+#if !defined(__SANITIZE_ADDRESS__)
+    // (a sanitizer build cannot reserve its shadow memory under any RLIMIT_AS)
     ::setrlimit(RLIMIT_AS, &as);
+#endif
     ::setrlimit(RLIMIT_CPU, &cpu);
     ::dup2(pfd[1], 3);
     if (log_fd >= 0) {
@@ -203,7 +216,8 @@ Outcome run_in_child(const queue::Claim &claim, RunContext &ctx, const ChildOpti
       term_at = std::chrono::steady_clock::now();
     }
     if (term_sent && !kill_sent &&
-        std::chrono::steady_clock::now() - term_at > std::chrono::duration<double>(opt.kill_grace_s)) {
+        std::chrono::steady_clock::now() - term_at >
+            std::chrono::duration<double>(opt.kill_grace_s)) {
       ::kill(pid, SIGKILL);
       kill_sent = true;
     }
@@ -233,9 +247,16 @@ Outcome run_in_child(const queue::Claim &claim, RunContext &ctx, const ChildOpti
       return stopped();
     }
     out.kind = Outcome::kFailed;
+    // a bad_alloc can abort the engine (thrown again while unwinding): still the memory limit
+    if (log_tail().find("bad_alloc") != std::string::npos) {
+      out.error_code = "memory_limit";
+      out.error_message = "the run exceeded its memory limit of " +
+                          std::to_string(opt.memory_limit_bytes >> 20) + " MiB";
+      return out;
+    }
     out.error_code = "engine_crashed";
-    out.error_message = std::string("the engine process died of signal ") +
-                        std::to_string(sig) + " (" + strsignal(sig) + ")";
+    out.error_message = std::string("the engine process died of signal ") + std::to_string(sig) +
+                        " (" + strsignal(sig) + ")";
     return out;
   }
   const int code = WEXITSTATUS(status);

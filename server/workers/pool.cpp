@@ -58,6 +58,7 @@ void WorkerPool::stop(double drain_s) {
   if (threads_.empty() && !supervisor_.joinable())
     return;
   stopping_.store(true);
+  q_.wake(); // idle workers are waiting for a change
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(drain_s);
   while (busy() > 0 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -68,6 +69,7 @@ void WorkerPool::stop(double drain_s) {
       s->ctx->request_stop(StopReason::kShutdown);
   }
   stop_cv_.notify_all();
+  q_.wake();
   for (auto &t : threads_)
     t.join();
   threads_.clear();
@@ -129,8 +131,7 @@ std::optional<queue::Finish> WorkerPool::execute(int index, const queue::Claim &
       if (q_.retry_later(c, code, msg))
         stats_.retried.fetch_add(1);
     } catch (const std::exception &e) {
-      std::cerr << "wingbeat-server: run " << c.id << ": cannot record retry: " << e.what()
-                << "\n";
+      std::cerr << "wingbeat-server: run " << c.id << ": cannot record retry: " << e.what() << "\n";
     }
     return std::optional<queue::Finish>{};
   };
@@ -149,8 +150,9 @@ std::optional<queue::Finish> WorkerPool::execute(int index, const queue::Claim &
     case StopReason::kTimeout:
       f.state = "timed_out";
       f.error_code = "time_limit";
-      f.error_message = "the run exceeded its time limit of " +
-                        std::to_string(static_cast<long long>(c.time_limit_s)) + " s";
+      char limit[32];
+      std::snprintf(limit, sizeof limit, "%g", c.time_limit_s);
+      f.error_message = std::string("the run exceeded its time limit of ") + limit + " s";
       break;
     default:
       f.state = "cancelled";
@@ -197,7 +199,8 @@ void WorkerPool::worker_loop(int index) {
       // in which case the fenced write is refused and the run is retried elsewhere)
       std::cerr << "wingbeat-server: worker " << index << ": " << e.what() << "\n";
       std::unique_lock lk(stop_mu_);
-      stop_cv_.wait_for(lk, std::chrono::milliseconds(std::min(5000, 100 << std::min(db_failures++, 6))));
+      stop_cv_.wait_for(
+          lk, std::chrono::milliseconds(std::min(5000, 100 << std::min(db_failures++, 6))));
       if (draining_.load() && db_failures > 3)
         break;
       continue;

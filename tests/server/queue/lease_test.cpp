@@ -121,6 +121,9 @@ TEST_F(LeaseTest, StaleOwnerIsFencedOutAfterTheRunWasReclaimed) {
   EXPECT_FALSE(q().finish(stale));
   const auto hb = q().heartbeat({beat_of(old, 0.9, "stale")});
   EXPECT_EQ(hb.lost, std::vector<std::int64_t>{id});
+  wb::queue::Beat wrong_attempt = beat_of(now);
+  wrong_attempt.attempt = old.attempt; // the current owner's name with the old attempt
+  EXPECT_EQ(q().heartbeat({wrong_attempt}).lost, std::vector<std::int64_t>{id});
   EXPECT_FALSE(q().retry_later(old, "io", "stale retry"));
   EXPECT_FALSE(q().requeue(old));
   const RunRow after = row(id);

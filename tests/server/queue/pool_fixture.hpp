@@ -34,6 +34,14 @@ inline std::vector<ArtifactRow> artifacts_of(Writer &w, std::int64_t run_id) {
   });
 }
 
+// a run's own failure: failed at its first attempt with this code, never retried
+inline void expect_own_failure(const RunRow &r, const std::string &code) {
+  EXPECT_EQ(r.state, "failed");
+  EXPECT_EQ(r.error_code, code) << r.error_message;
+  EXPECT_EQ(r.retries, 0) << "a run's own failure is not retried";
+  EXPECT_EQ(r.attempt, 1);
+}
+
 inline std::string slurp(const std::filesystem::path &p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream ss;
@@ -56,6 +64,10 @@ protected:
   }
   void start(const wb::workers::PoolConfig &cfg = config(), const Limits &limits = {}) {
     open(limits);
+    start_pool(cfg);
+  }
+  // the pool on the queue already opened
+  void start_pool(const wb::workers::PoolConfig &cfg) {
     pool_ = std::make_unique<wb::workers::WorkerPool>(q(), artifacts_, cfg);
     pool_->start();
   }
@@ -69,8 +81,7 @@ protected:
     RunRow r = row(id);
     while (!pred(r)) {
       if (std::chrono::steady_clock::now() > deadline) {
-        ADD_FAILURE() << "run " << id << " never became " << what << " (state " << r.state
-                      << ")";
+        ADD_FAILURE() << "run " << id << " never became " << what << " (state " << r.state << ")";
         return r;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -82,11 +93,16 @@ protected:
     return wait_for(
         id, [](const RunRow &r) { return wb::queue::is_terminal(r.state); }, "terminal");
   }
-  // running, with progress written by a heartbeat
+  // running, with progress written by a heartbeat (or ended: a failure)
   RunRow wait_running(std::int64_t id) {
-    return wait_for(
-        id, [](const RunRow &r) { return r.state == "running" && r.progress > 0; },
+    const RunRow r = wait_for(
+        id,
+        [](const RunRow &x) {
+          return wb::queue::is_terminal(x.state) || (x.state == "running" && x.progress > 0);
+        },
         "running with progress");
+    EXPECT_EQ(r.state, "running") << r.error_code << ": " << r.error_message;
+    return r;
   }
   void wait_until(const std::function<bool()> &pred, const std::string &what) {
     const auto deadline =
@@ -100,6 +116,12 @@ protected:
     }
   }
   RunRow run_to_end(const NewRun &r) { return wait_terminal(submit(r)); }
+  // a big run with a time limit far below its length, to its end
+  RunRow run_over_time_limit() {
+    NewRun run = big_run();
+    run.time_limit_s = 0.3;
+    return run_to_end(run);
+  }
 
   // the bytes of an artifact (inline or in its file); checks its size and sha256
   std::string artifact_bytes(const ArtifactRow &a) {

@@ -121,12 +121,11 @@ inline NewRun opaque_run(const std::string &hash = "hash-0",
 
 // a real run of the engine: blowfly preset with this resolution
 inline NewRun engine_run(int blades, int steps_per_cycle, int cycles = 1, bool series = false) {
-  const wb::Json spec = {{"preset", "blowfly-lehmann"},
-                         {"simulation",
-                          {{"blades", blades},
-                           {"steps_per_cycle", steps_per_cycle},
-                           {"cycles", cycles}}},
-                         {"output", {{"time_series", series}, {"csv", series}}}};
+  const wb::Json spec = {
+      {"preset", "blowfly-lehmann"},
+      {"simulation",
+       {{"blades", blades}, {"steps_per_cycle", steps_per_cycle}, {"cycles", cycles}}},
+      {"output", {{"time_series", series}, {"csv", series}}}};
   NewRun r;
   r.preset = "blowfly-lehmann";
   r.spec_json = spec.dump();

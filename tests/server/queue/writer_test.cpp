@@ -167,8 +167,7 @@ TEST_F(WriterTest, ValueAndVoidOperations) {
   }),
             "done");
   w().run([](Db &db) { db.exec("INSERT INTO t(x) VALUES (2)"); });
-  EXPECT_THROW(w().run([](Db &db) { db.exec("INSERT INTO t(x) VALUES (2)"); }),
-               wb::store::DbError);
+  EXPECT_THROW(w().run([](Db &db) { db.exec("INSERT INTO t(x) VALUES (2)"); }), wb::store::DbError);
   EXPECT_EQ(rows(), 2);
 }
 

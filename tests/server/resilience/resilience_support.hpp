@@ -11,6 +11,8 @@
 
 #include <arpa/inet.h>
 #include <atomic>
+#include <cerrno>
+#include <cstring>
 #include <functional>
 #include <map>
 #include <memory>
@@ -36,19 +38,30 @@ struct RawReply {
       return 0;
     return std::atoi(bytes.substr(9, 3).c_str());
   }
-  // status lines in the stream: more than one means the server parsed bytes of the request
-  // body as further requests
+  // responses in the stream, walked by their Content-Length: more than one means the server
+  // answered bytes of the request body as further requests
   int responses() const {
-    int n = bytes.rfind("HTTP/1.", 0) == 0 ? 1 : 0;
-    for (auto at = bytes.find("\r\nHTTP/1."); at != std::string::npos;
-         at = bytes.find("\r\nHTTP/1.", at + 1))
+    int n = 0;
+    for (std::size_t at = 0; at < bytes.size() && bytes.compare(at, 7, "HTTP/1.") == 0;) {
       ++n;
+      const auto end = bytes.find("\r\n\r\n", at);
+      if (end == std::string::npos)
+        break;
+      const RawReply one{bytes.substr(at, end + 4 - at), false};
+      const std::string len = one.header("Content-Length");
+      at = end + 4 + (len.empty() ? 0 : std::strtoull(len.c_str(), nullptr, 10));
+    }
     return n;
   }
   std::string head() const { return bytes.substr(0, bytes.find("\r\n\r\n")); }
+  // body of the first response (its Content-Length bytes when the header is there)
   std::string body() const {
     const auto at = bytes.find("\r\n\r\n");
-    return at == std::string::npos ? std::string() : bytes.substr(at + 4);
+    if (at == std::string::npos)
+      return std::string();
+    const std::string len = header("Content-Length");
+    return len.empty() ? bytes.substr(at + 4)
+                       : bytes.substr(at + 4, std::strtoull(len.c_str(), nullptr, 10));
   }
   // a response header of the first response ("" when absent), name case-insensitive
   std::string header(const std::string &name) const {
@@ -70,11 +83,12 @@ struct RawReply {
   }
 };
 
-// Sends `request` on a fresh connection to 127.0.0.1:port (from a second thread, so a server
-// that answers before reading everything does not block us; the sender gives up at the first
-// error) and reads until the server closes, `quiet_s` pass without data, or `total_s` pass.
-inline RawReply raw_http(int port, const std::string &request, double quiet_s = 1.5,
-                         double total_s = 20) {
+// Sends `parts` on a fresh connection to 127.0.0.1:port, `pause_ms` apart (from a second
+// thread, so a server that answers before reading everything does not block us; the sender
+// gives up at the first error), and reads until the server closes, `quiet_s` pass without
+// data, or `total_s` pass.
+inline RawReply raw_exchange(int port, const std::vector<std::string> &parts, int pause_ms,
+                             double quiet_s, double total_s) {
   RawReply out;
   const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
   if (fd < 0) {
@@ -93,22 +107,27 @@ inline RawReply raw_http(int port, const std::string &request, double quiet_s = 
   }
   timeval send_timeout{3, 0};
   ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &send_timeout, sizeof send_timeout);
-  std::thread sender([fd, &request] {
-    std::size_t sent = 0;
-    while (sent < request.size()) {
-      const std::size_t n = std::min<std::size_t>(request.size() - sent, 64 * 1024);
-      const ssize_t r = ::send(fd, request.data() + sent, n, MSG_NOSIGNAL);
-      if (r <= 0)
-        return;
-      sent += static_cast<std::size_t>(r);
+  std::thread sender([fd, &parts, pause_ms] {
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      if (i > 0)
+        std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms));
+      const std::string &p = parts[i];
+      for (std::size_t sent = 0; sent < p.size();) {
+        const std::size_t n = std::min<std::size_t>(p.size() - sent, 64 * 1024);
+        const ssize_t r = ::send(fd, p.data() + sent, n, MSG_NOSIGNAL);
+        if (r <= 0)
+          return;
+        sent += static_cast<std::size_t>(r);
+      }
     }
   });
   const auto start = std::chrono::steady_clock::now();
-  auto last_data = start;
+  // the quiet period counts from the last part sent
+  auto last_data = start + std::chrono::milliseconds(pause_ms * static_cast<int>(parts.size() - 1));
   for (;;) {
     const auto now = std::chrono::steady_clock::now();
     if (now - start > std::chrono::duration<double>(total_s) ||
-        now - last_data > std::chrono::duration<double>(quiet_s))
+        now - std::max(last_data, start) > std::chrono::duration<double>(quiet_s))
       break;
     pollfd p{fd, POLLIN, 0};
     if (::poll(&p, 1, 50) <= 0)
@@ -120,12 +139,17 @@ inline RawReply raw_http(int port, const std::string &request, double quiet_s = 
       break;
     }
     out.bytes.append(buf, static_cast<std::size_t>(n));
-    last_data = std::chrono::steady_clock::now();
+    last_data = std::max(last_data, std::chrono::steady_clock::now());
   }
   ::shutdown(fd, SHUT_RDWR); // unblocks the sender
   sender.join();
   ::close(fd);
   return out;
+}
+
+inline RawReply raw_http(int port, const std::string &request, double quiet_s = 1.5,
+                         double total_s = 20) {
+  return raw_exchange(port, {request}, 0, quiet_s, total_s);
 }
 
 // "GET <target> HTTP/1.1" with Connection: close and optional extra header lines
@@ -240,9 +264,8 @@ inline bool wait_until(const std::function<bool()> &pred, double timeout_s, int 
 }
 
 // waits until every run listed is terminal; returns the final states (empty on timeout)
-inline std::map<std::int64_t, std::string> wait_all_terminal(httplib::Client &c,
-                                                             std::size_t expected,
-                                                             double timeout_s) {
+inline std::map<std::int64_t, std::string>
+wait_all_terminal(httplib::Client &c, std::size_t expected, double timeout_s) {
   std::map<std::int64_t, std::string> states;
   const bool done = wait_until(
       [&] {
