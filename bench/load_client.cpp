@@ -39,7 +39,8 @@ const char *kTiny = R"({"preset":"blowfly-lehmann","simulation":{"blades":5,"ste
   "output":{"time_series":false,"csv":false}})";
 // 2e7 blade-element evaluations, about 0.7 s on one core (above the child threshold: these
 // run in child processes, as large runs do); 40 of them keep 2 workers busy for ~14 s
-const char *kBusy = R"({"preset":"blowfly-lehmann","simulation":{"blades":100,"steps_per_cycle":10000,
+const char *kBusy =
+    R"({"preset":"blowfly-lehmann","simulation":{"blades":100,"steps_per_cycle":10000,
   "cycles":10},"output":{"time_series":false,"csv":false}})";
 
 struct Stats {
@@ -57,9 +58,12 @@ struct Stats {
     auto pct = [&](double p) {
       return ms.empty() ? 0.0 : ms[std::min(ms.size() - 1, std::size_t(p * double(ms.size())))];
     };
-    return {{"requests", ms.size()},   {"errors", errors},
-            {"rps", double(ms.size()) / seconds}, {"p50_ms", pct(0.50)},
-            {"p90_ms", pct(0.90)},     {"p99_ms", pct(0.99)},
+    return {{"requests", ms.size()},
+            {"errors", errors},
+            {"rps", double(ms.size()) / seconds},
+            {"p50_ms", pct(0.50)},
+            {"p90_ms", pct(0.90)},
+            {"p99_ms", pct(0.99)},
             {"max_ms", ms.empty() ? 0.0 : ms.back()}};
   }
 };
@@ -127,13 +131,20 @@ int main(int argc, char **argv) {
   Args a;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
-    if (k == "--host") a.host = v;
-    else if (k == "--port") a.port = std::stoi(v);
-    else if (k == "--phase") a.phase = v;
-    else if (k == "--connections") a.connections = std::stoi(v);
-    else if (k == "--seconds") a.seconds = std::stod(v);
-    else if (k == "--tiny-runs") a.tiny_runs = std::stoi(v);
-    else if (k == "--busy-runs") a.busy_runs = std::stoi(v);
+    if (k == "--host")
+      a.host = v;
+    else if (k == "--port")
+      a.port = std::stoi(v);
+    else if (k == "--phase")
+      a.phase = v;
+    else if (k == "--connections")
+      a.connections = std::stoi(v);
+    else if (k == "--seconds")
+      a.seconds = std::stod(v);
+    else if (k == "--tiny-runs")
+      a.tiny_runs = std::stoi(v);
+    else if (k == "--busy-runs")
+      a.busy_runs = std::stoi(v);
     else {
       std::cerr << "wb_load: unknown option " << k << "\n";
       return 64;

@@ -11,9 +11,9 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
-#include <unistd.h>
 #include <cstring>
 #include <iostream>
+#include <unistd.h>
 
 namespace {
 

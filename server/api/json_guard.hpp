@@ -8,7 +8,7 @@
 namespace wb::api {
 
 struct JsonLimits {
-  int max_depth = 64;                // arrays and objects nested
+  int max_depth = 64;                   // arrays and objects nested
   std::size_t max_string_chars = 10000; // any string value or key
 };
 

@@ -13,14 +13,14 @@ namespace wb::http {
 
 struct HttpConfig {
   std::string host = "127.0.0.1";
-  int port = 8080;             // 0: any free port (see bound_port())
-  int threads = 32;            // connection threads (keep-alive holds one per connection)
+  int port = 8080;  // 0: any free port (see bound_port())
+  int threads = 32; // connection threads (keep-alive holds one per connection)
   std::size_t max_body_bytes = 1 << 20;
   int keep_alive_s = 5;
   int read_timeout_s = 10;
   int write_timeout_s = 30;
-  std::string token_sha256;    // hex sha256 of the bearer token; empty: no token required
-  std::string web_dir;         // static files at / (empty: none)
+  std::string token_sha256; // hex sha256 of the bearer token; empty: no token required
+  std::string web_dir;      // static files at / (empty: none)
 };
 
 class HttpServer {

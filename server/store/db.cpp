@@ -84,9 +84,9 @@ int Stmt::columns() const { return sqlite3_column_count(s_); }
 std::string Stmt::column_name(int c) const { return sqlite3_column_name(s_, c); }
 
 Db::Db(const std::string &path, const OpenOptions &opt) {
-  const int flags = (opt.read_only ? SQLITE_OPEN_READONLY
-                                   : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE)) |
-                    SQLITE_OPEN_NOMUTEX;
+  const int flags =
+      (opt.read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE)) |
+      SQLITE_OPEN_NOMUTEX;
   const int rc = sqlite3_open_v2(path.c_str(), &db_, flags, nullptr);
   if (rc != SQLITE_OK) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
@@ -157,8 +157,7 @@ int migrate(Db &db) {
   }
   if (current > latest_migration())
     throw DbError(0, "database schema version " + std::to_string(current) +
-                         " is newer than this server (" + std::to_string(latest_migration()) +
-                         ")");
+                         " is newer than this server (" + std::to_string(latest_migration()) + ")");
   for (const auto &m : migrations()) {
     if (m.version <= current)
       continue;

@@ -79,7 +79,7 @@ public:
   Db(const Db &) = delete;
   Db &operator=(const Db &) = delete;
 
-  void exec(const std::string &sql); // one or more statements, no results
+  void exec(const std::string &sql);    // one or more statements, no results
   Stmt prepare(const std::string &sql); // cached by SQL text
   std::int64_t changes() const;
   std::int64_t last_insert_rowid() const;

@@ -51,7 +51,7 @@ struct ChildOptions {
   std::filesystem::path engine;  // the `wingbeat` binary
   std::filesystem::path scratch; // a directory for the child's files (removed afterwards)
   std::size_t memory_limit_bytes = std::size_t(4) << 30; // RLIMIT_AS
-  double kill_grace_s = 2;       // SIGTERM, then SIGKILL after this
+  double kill_grace_s = 2;                               // SIGTERM, then SIGKILL after this
 };
 Outcome run_in_child(const queue::Claim &claim, RunContext &ctx, const ChildOptions &opt);
 

@@ -17,19 +17,18 @@ namespace wb::workers {
 
 struct PoolConfig {
   int workers = 2;
-  std::string boot_id;                // owner ids are "<boot_id>/w<n>"
-  double heartbeat_s = 1.0;           // heartbeat (and progress) write interval
-  double reap_s = 5.0;                // reaper interval
-  double child_threshold_work = 2e6;  // blade-element evaluations above which a child runs it
-  ChildOptions child;                 // engine path, scratch dir, memory limit
+  std::string boot_id;               // owner ids are "<boot_id>/w<n>"
+  double heartbeat_s = 1.0;          // heartbeat (and progress) write interval
+  double reap_s = 5.0;               // reaper interval
+  double child_threshold_work = 2e6; // blade-element evaluations above which a child runs it
+  ChildOptions child;                // engine path, scratch dir, memory limit
 };
 
 struct PoolStats {
-  std::atomic<long long> succeeded{0}, failed{0}, cancelled{0}, timed_out{0}, retried{0},
-      lost{0};
+  std::atomic<long long> succeeded{0}, failed{0}, cancelled{0}, timed_out{0}, retried{0}, lost{0};
   // run duration histogram (seconds, claim to finish), Prometheus buckets
   static constexpr double kBuckets[] = {0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5,
-                                        1,     2.5,  5,     10,   30,  60,  300};
+                                        1,     2.5,  5,     10,   30,  60,   300};
   std::atomic<long long> bucket_counts[std::size(kBuckets) + 1] = {};
   std::atomic<long long> duration_count{0};
   std::atomic<double> duration_sum_s{0};
@@ -66,8 +65,8 @@ private:
   std::vector<std::unique_ptr<Slot>> slots_;
   std::vector<std::thread> threads_;
   std::thread supervisor_;
-  std::atomic<bool> stopping_{false};  // no new claims
-  std::atomic<bool> draining_{false};  // running jobs are stopped for shutdown
+  std::atomic<bool> stopping_{false}; // no new claims
+  std::atomic<bool> draining_{false}; // running jobs are stopped for shutdown
   std::atomic<bool> supervisor_stop_{false};
   std::mutex stop_mu_;
   std::condition_variable stop_cv_;

@@ -45,7 +45,7 @@ public:
       throw std::runtime_error("pipe");
     const std::string log = (data / "server.log").string();
     std::filesystem::create_directories(data);
-    std::vector<std::string> args = {WB_SERVER_PATH, "--listen", "127.0.0.1:0",
+    std::vector<std::string> args = {WB_SERVER_PATH, "--listen",    "127.0.0.1:0",
                                      "--data",       data.string(), "--quiet"};
     args.insert(args.end(), extra.begin(), extra.end());
     pid_ = ::fork();
