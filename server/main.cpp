@@ -166,6 +166,11 @@ Options parse(int argc, char **argv) {
       usage(64);
     }
   }
+  if (!(o.lease_s >= 3 * o.heartbeat_s) || o.heartbeat_s <= 0) {
+    std::cerr << "wingbeat-server: --lease (" << o.lease_s << " s) must be at least three "
+              << "--heartbeat intervals (" << o.heartbeat_s << " s)\n";
+    std::exit(64);
+  }
   if (o.workers <= 0)
     o.workers = std::max(1u, std::thread::hardware_concurrency());
   if (o.http_threads < 4)

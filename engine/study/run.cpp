@@ -280,7 +280,7 @@ RunResult run_quasi_steady(const RunConfig &cfg, const RunControl &control) {
     }
     return true;
   };
-  const int max_iterations = induced_on ? 200 : 1;
+  const int max_iterations = induced_on ? kMaxInducedIterations : 1;
   bool converged = !induced_on;
   Real last_change = 0;
   for (; iteration < max_iterations; ++iteration) {

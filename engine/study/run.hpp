@@ -10,6 +10,9 @@
 
 namespace wb {
 
+// the induced-velocity iteration re-runs the cycles at most this often (study/run.cpp)
+inline constexpr int kMaxInducedIterations = 200;
+
 struct RunControl {
   std::function<void(double fraction, const std::string &message)> progress; // may be empty
   const std::atomic<bool> *stop = nullptr; // set to true to cancel; the run ends kCancelled

@@ -257,6 +257,11 @@ AngleProgramPtr build_program(Reader &rd, const std::string &ptr, const std::str
       const std::string file = rd.str_or(ptr + "/file", "");
       const std::string col = rd.str_or(ptr + "/column", "");
       const std::string pcol = rd.str_or(ptr + "/phase_column", "phase");
+      if (base_dir.empty()) {
+        rd.fail(ptr + "/file", "the service does not read files from its disk; tabulated "
+                               "programs are available through the wingbeat command line only");
+        return std::make_shared<ConstantProgram>(0.0);
+      }
       std::filesystem::path path(file);
       if (path.is_relative())
         path = base_dir / path;

@@ -58,7 +58,8 @@ std::vector<Problem> result_schema_problems(const Json &result_doc);
 // to the merged document (so /insect/wing/planform/chord_m/4 changes one element of the
 // preset's array). Throws SimError(kInvalidInput) with every problem.
 Json resolve_spec(const Json &spec, const std::vector<std::string> &sets = {});
-// Build the engine objects from a resolved spec; base_dir resolves relative CSV paths.
+// Build the engine objects from a resolved spec; base_dir resolves relative CSV paths, and an
+// empty base_dir refuses every file reference (the service reads no files named by a request).
 // Throws SimError(kInvalidInput) listing every schema and physics problem.
 RunConfig build_config(const Json &resolved, const std::filesystem::path &base_dir);
 // resolve + build

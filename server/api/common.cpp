@@ -1,5 +1,6 @@
 #include "api/api.hpp"
 
+#include <cctype>
 #include <ctime>
 
 namespace wb::api {
@@ -58,6 +59,21 @@ Response problem_response(const ApiError &e) {
   r.body = doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   r.headers = e.headers;
   return r;
+}
+
+std::string url_encode(const std::string &s) {
+  static const char *hex = "0123456789ABCDEF";
+  std::string out;
+  for (unsigned char c : s) {
+    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~')
+      out += static_cast<char>(c);
+    else {
+      out += '%';
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    }
+  }
+  return out;
 }
 
 std::string iso8601_ms(std::int64_t ms) {

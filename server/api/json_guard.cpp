@@ -94,8 +94,10 @@ nlohmann::json parse_body(const Request &req, const JsonLimits &limits) {
     fail(400, "Bad Request",
          "malformed JSON at byte " + std::to_string(e.byte) + ": " +
              std::string(e.what()).substr(std::string(e.what()).find(':') + 1));
-  } catch (const nlohmann::json::exception &e) {
-    fail(400, "Bad Request", std::string("malformed JSON: ") + e.what());
+  } catch (const nlohmann::json::out_of_range &) {
+    fail(400, "Bad Request", "malformed JSON: a number is out of range");
+  } catch (const nlohmann::json::exception &) {
+    fail(400, "Bad Request", "malformed JSON");
   }
   std::vector<Problem> problems;
   check_strings(doc, limits, "", problems);

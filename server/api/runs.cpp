@@ -1,8 +1,10 @@
 // /v1/runs: submit, get (ETag, long poll), list (keyset pages), cancel, result, artifacts.
 #include "api/api.hpp"
 #include "study/result_io.hpp"
+#include "study/run.hpp"
 #include "study/spec.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -40,7 +42,7 @@ std::vector<Problem> prefixed(const std::vector<Problem> &ps, const std::string 
 Response json_response(int status, const json &doc) {
   Response r;
   r.status = status;
-  r.body = doc.dump();
+  r.body = doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   return r;
 }
 
@@ -69,12 +71,15 @@ Api::Prepared Api::prepare_run(const json &spec, const std::string &where,
     fail(422, "Unprocessable Content", "the run spec refers to files", problems);
   RunConfig cfg;
   try {
-    cfg = load_config(spec, "/nonexistent", sets);
+    cfg = load_config(spec, "", sets); // empty base dir: file references are refused
   } catch (const SimError &e) {
     fail(422, "Unprocessable Content", "the run spec is not valid", prefixed(e.problems(), where));
   }
+  // blade-element evaluations at most: both wings, every step of every cycle, and with the
+  // induced-velocity closure every iteration of it
   const double work = 2.0 * static_cast<double>(cfg.insect.wing.blades.size()) *
-                      cfg.sim.steps_per_cycle * cfg.sim.cycles;
+                      cfg.sim.steps_per_cycle * cfg.sim.cycles *
+                      (cfg.induced_velocity ? kMaxInducedIterations : 1);
   if (work > cfg_.max_work)
     fail(422, "Unprocessable Content", "the run is larger than this server accepts",
          {{where + "/simulation",
@@ -208,11 +213,10 @@ Response Api::get_run(const Request &req) {
   const std::string inm = req.header("if-none-match");
   int wait_s = 0;
   if (req.has_query("wait")) {
-    try {
-      wait_s = std::stoi(req.q("wait"));
-    } catch (...) {
+    long long w = -1;
+    if (!whole_number(req.q("wait"), w))
       fail(400, "Bad Request", "wait must be a whole number of seconds");
-    }
+    wait_s = static_cast<int>(std::clamp<long long>(w, -1, 1 << 20));
     if (wait_s < 0 || wait_s > cfg_.max_wait_s)
       fail(400, "Bad Request", "wait must be from 0 to " + std::to_string(cfg_.max_wait_s) + " s");
   }
@@ -291,21 +295,17 @@ Response Api::list_runs(const Request &req) {
   if (req.has_query("preset"))
     add_text("preset = ?" + std::to_string(n + 1), req.q("preset"));
   if (req.has_query("sweep")) {
-    std::int64_t sid = 0;
-    try {
-      sid = std::stoll(req.q("sweep"));
-    } catch (...) {
+    long long sid = 0;
+    if (!whole_number(req.q("sweep"), sid))
       fail(400, "Bad Request", "sweep must be a sweep id");
-    }
     add_int("sweep_id = ?" + std::to_string(n + 1), sid);
   }
   int limit = 50;
   if (req.has_query("limit")) {
-    try {
-      limit = std::stoi(req.q("limit"));
-    } catch (...) {
-      limit = -1;
-    }
+    long long l = -1;
+    limit = whole_number(req.q("limit"), l)
+                ? static_cast<int>(std::clamp<long long>(l, -1, 1 << 20))
+                : -1;
     if (limit < 1 || limit > cfg_.max_page)
       fail(400, "Bad Request", "limit must be from 1 to " + std::to_string(cfg_.max_page));
   }
@@ -337,7 +337,7 @@ Response Api::list_runs(const Request &req) {
   auto db = readers_.acquire();
   std::vector<std::pair<std::int64_t, std::int64_t>> rows;
   {
-    auto s = db->prepare(sql);
+    auto s = db->prepare_uncached(sql);
     for (auto &b : binders)
       b(s);
     while (s.step())
@@ -360,7 +360,7 @@ Response Api::list_runs(const Request &req) {
     std::string next = "/v1/runs?limit=" + std::to_string(limit) + "&cursor=" + cursor;
     for (const char *k : {"status", "preset", "sweep"})
       if (req.has_query(k))
-        next += std::string("&") + k + "=" + req.q(k);
+        next += std::string("&") + k + "=" + url_encode(req.q(k));
     out["links"] = {{"next", next}};
   } else {
     out["next_cursor"] = nullptr;

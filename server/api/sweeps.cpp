@@ -19,12 +19,13 @@ namespace {
 Response json_response(int status, const json &doc) {
   Response r;
   r.status = status;
-  r.body = doc.dump();
+  r.body = doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   return r;
 }
 
 bool valid_pointer(const std::string &p) {
-  if (p.empty() || p[0] != '/')
+  // a quote or backslash would break the table's json_extract path
+  if (p.empty() || p[0] != '/' || p.find_first_of("\"\\") != std::string::npos)
     return false;
   for (std::size_t i = 0; i < p.size(); ++i)
     if (p[i] == '~' && (i + 1 >= p.size() || (p[i + 1] != '0' && p[i + 1] != '1')))
@@ -101,7 +102,8 @@ Response Api::submit_sweep(const Request &req) {
           {"/" + pointer_token(it.key()), "unknown member (base, parameters, mode, time_limit_s)"});
   if (!body.contains("base") || !body["base"].is_object())
     problems.push_back({"/base", "required: the run spec every member starts from"});
-  const std::string mode = body.value("mode", "grid");
+  const std::string mode =
+      body.contains("mode") && body["mode"].is_string() ? body["mode"].get<std::string>() : "grid";
   if (body.contains("mode") && (!body["mode"].is_string() || (mode != "grid" && mode != "zip")))
     problems.push_back({"/mode", "must be \"grid\" (cartesian product) or \"zip\" (paired lists)"});
   double time_limit = cfg_.default_time_limit_s;
@@ -199,8 +201,20 @@ Response Api::submit_sweep(const Request &req) {
       std::string desc;
       for (auto it = values.begin(); it != values.end(); ++it)
         desc += (desc.empty() ? "" : ", ") + it.key() + " = " + it.value().dump();
-      for (auto &pr : e.errors)
-        pr.message = "member " + std::to_string(m) + " (" + desc + "): " + pr.message;
+      // point into the request: at the swept value when the problem is at (or inside) a
+      // swept path, otherwise into the base
+      for (auto &pr : e.errors) {
+        std::string at = "/base" + pr.pointer;
+        for (std::size_t i = 0; i < params.size(); ++i) {
+          const std::string path = params[i]["path"].get<std::string>();
+          if (pr.pointer == path || pr.pointer.rfind(path + "/", 0) == 0)
+            at = "/parameters/" + std::to_string(i) + "/values/" + std::to_string(which[i]) +
+                 pr.pointer.substr(path.size());
+        }
+        pr.message = "member " + std::to_string(m) + " (" + desc + "), " +
+                     (pr.pointer.empty() ? std::string("spec") : pr.pointer) + ": " + pr.message;
+        pr.pointer = at;
+      }
       e.detail = "sweep member " + std::to_string(m) + " is not valid";
       throw;
     }
@@ -266,21 +280,19 @@ Response Api::get_sweep(const Request &req) {
 Response Api::list_sweeps(const Request &req) {
   int limit = 50;
   if (req.has_query("limit")) {
-    try {
-      limit = std::stoi(req.q("limit"));
-    } catch (...) {
-      limit = -1;
-    }
+    long long l = -1;
+    limit = whole_number(req.q("limit"), l)
+                ? static_cast<int>(std::clamp<long long>(l, -1, 1 << 20))
+                : -1;
     if (limit < 1 || limit > cfg_.max_page)
       fail(400, "Bad Request", "limit must be from 1 to " + std::to_string(cfg_.max_page));
   }
   std::int64_t before = INT64_MAX;
   if (req.has_query("cursor")) {
-    try {
-      before = std::stoll(req.q("cursor"));
-    } catch (...) {
+    long long b = 0;
+    if (!whole_number(req.q("cursor"), b))
       fail(400, "Bad Request", "cursor is not one this server gave out");
-    }
+    before = b;
   }
   auto db = readers_.acquire();
   std::vector<std::int64_t> ids;
@@ -389,7 +401,7 @@ Response Api::sweep_table(const Request &req) {
       binds.push_back({++n, e.bind});
     sql += " ORDER BY " + e.sql + (desc ? " DESC" : " ASC") + ", sweep_index";
   }
-  auto s = db->prepare(sql);
+  auto s = db->prepare_uncached(sql);
   s.bind(1, id);
   for (const auto &[i, v] : binds) {
     if (!v.empty() && v[0] == '#')

@@ -48,6 +48,24 @@ struct ApiError {
   throw ApiError{status, std::move(title), std::move(detail), std::move(errors), {}};
 }
 
+// a query value that is a whole number and nothing else ("5x" and "" are not)
+inline bool whole_number(const std::string &s, long long &out) {
+  if (s.empty() || s.size() > 18)
+    return false;
+  long long v = 0;
+  std::size_t i = s[0] == '-' ? 1 : 0;
+  if (i == s.size())
+    return false;
+  for (; i < s.size(); ++i) {
+    if (s[i] < '0' || s[i] > '9')
+      return false;
+    v = v * 10 + (s[i] - '0');
+  }
+  out = s[0] == '-' ? -v : v;
+  return true;
+}
+std::string url_encode(const std::string &s);
+
 Response problem_response(const ApiError &e);
 std::string reason_phrase(int status);
 

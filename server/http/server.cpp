@@ -85,7 +85,13 @@ HttpServer::HttpServer(HttpConfig cfg, api::Api &api, api::HttpMetrics &metrics)
   srv.set_payload_max_length(impl_->cfg.max_body_bytes);
   srv.set_keep_alive_timeout(impl_->cfg.keep_alive_s);
   srv.set_keep_alive_max_count(1000);
-  srv.set_tcp_nodelay(true); // headers and body are separate writes: no Nagle + delayed-ACK stall
+  srv.set_tcp_nodelay(true);
+  // cpp-httplib's default socket options include SO_REUSEPORT, which would let a second
+  // server bind the same port and split the connections between two databases
+  srv.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  }); // headers and body are separate writes: no Nagle + delayed-ACK stall
   srv.set_read_timeout(impl_->cfg.read_timeout_s, 0);
   srv.set_write_timeout(impl_->cfg.write_timeout_s, 0);
 
@@ -220,7 +226,13 @@ HttpServer::HttpServer(HttpConfig cfg, api::Api &api, api::HttpMetrics &metrics)
         write_problem(res, {500, "Internal Server Error", "the server could not answer", {}, {}});
       });
   srv.set_logger([im](const httplib::Request &req, const httplib::Response &res) {
-    im->metrics.count(req.method, res.status);
+    // a fixed label set: a hostile method string must not reach /metrics
+    static const char *known[] = {"GET", "POST", "HEAD", "PUT", "DELETE", "PATCH", "OPTIONS"};
+    std::string method = "other";
+    for (const char *k : known)
+      if (req.method == k)
+        method = k;
+    im->metrics.count(method, res.status);
   });
 }
 

@@ -18,7 +18,9 @@ std::int64_t now_ms() {
 }
 
 Stmt::~Stmt() {
-  if (s_) {
+  if (s_ && owned_) {
+    sqlite3_finalize(s_);
+  } else if (s_) {
     sqlite3_reset(s_);
     sqlite3_clear_bindings(s_);
   }
@@ -133,6 +135,13 @@ Stmt Db::prepare(const std::string &sql) {
     it = cache_.emplace(sql, s).first;
   }
   return Stmt(*this, it->second);
+}
+
+Stmt Db::prepare_uncached(const std::string &sql) {
+  sqlite3_stmt *s = nullptr;
+  check(sqlite3_prepare_v2(db_, sql.c_str(), static_cast<int>(sql.size()), &s, nullptr),
+        "prepare: " + sql.substr(0, 200));
+  return Stmt(*this, s, true);
 }
 
 std::int64_t Db::changes() const { return sqlite3_changes64(db_); }

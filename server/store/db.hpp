@@ -33,10 +33,10 @@ class Db;
 // A prepared statement borrowed from the connection's cache; reset and unbound on destruction.
 class Stmt {
 public:
-  Stmt(Db &db, sqlite3_stmt *s) : db_(&db), s_(s) {}
+  Stmt(Db &db, sqlite3_stmt *s, bool owned = false) : db_(&db), s_(s), owned_(owned) {}
   Stmt(const Stmt &) = delete;
   Stmt &operator=(const Stmt &) = delete;
-  Stmt(Stmt &&o) noexcept : db_(o.db_), s_(o.s_) { o.s_ = nullptr; }
+  Stmt(Stmt &&o) noexcept : db_(o.db_), s_(o.s_), owned_(o.owned_) { o.s_ = nullptr; }
   ~Stmt();
 
   // bind by 1-based index
@@ -65,6 +65,7 @@ public:
 private:
   Db *db_;
   sqlite3_stmt *s_;
+  bool owned_ = false; // finalized on destruction (not from the cache)
 };
 
 struct OpenOptions {
@@ -79,8 +80,9 @@ public:
   Db(const Db &) = delete;
   Db &operator=(const Db &) = delete;
 
-  void exec(const std::string &sql);    // one or more statements, no results
-  Stmt prepare(const std::string &sql); // cached by SQL text
+  void exec(const std::string &sql);             // one or more statements, no results
+  Stmt prepare(const std::string &sql);          // cached by SQL text: fixed SQL only
+  Stmt prepare_uncached(const std::string &sql); // SQL built per request: finalized after use
   std::int64_t changes() const;
   std::int64_t last_insert_rowid() const;
   std::string error_message() const;

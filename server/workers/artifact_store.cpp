@@ -57,8 +57,15 @@ void write_durably(const std::filesystem::path &path, const std::string &bytes) 
     }
     off += static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0)
-    throw std::runtime_error("fsync " + tmp.string() + ": " + std::strerror(errno));
+  const bool synced = ::fsync(fd) == 0;
+  const int sync_errno = errno;
+  const bool closed = ::close(fd) == 0;
+  if (!synced || !closed) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error("fsync " + tmp.string() + ": " +
+                             std::strerror(synced ? errno : sync_errno));
+  }
   std::filesystem::rename(tmp, path);
   fsync_path(path.parent_path(), O_RDONLY | O_DIRECTORY);
 }
@@ -78,10 +85,24 @@ queue::ArtifactRecord ArtifactStore::put(std::int64_t run_id, int attempt, const
   }
   const std::string rel = std::to_string(run_id) + "/a" + std::to_string(attempt) + "/" + name;
   const std::filesystem::path path = root_ / rel;
+  // <root>/<run>/a<attempt>/: every directory this creates is fsync'ed in its parent, so the
+  // committed row never points into a directory that a power loss could take away
+  const std::filesystem::path run_dir = root_ / std::to_string(run_id);
+  const bool new_run_dir = !std::filesystem::exists(run_dir);
+  const bool new_attempt_dir = !std::filesystem::exists(path.parent_path());
   std::filesystem::create_directories(path.parent_path());
   write_durably(path, bytes);
+  if (new_attempt_dir)
+    fsync_path(run_dir, O_RDONLY | O_DIRECTORY);
+  if (new_run_dir)
+    fsync_path(root_, O_RDONLY | O_DIRECTORY);
   r.file = rel;
   return r;
+}
+
+void ArtifactStore::remove_attempt(std::int64_t run_id, int attempt) const {
+  std::error_code ec;
+  std::filesystem::remove_all(root_ / std::to_string(run_id) / ("a" + std::to_string(attempt)), ec);
 }
 
 } // namespace wb::workers

@@ -23,6 +23,8 @@ public:
   // absolute path of a file artifact (rel is the stored `file` column)
   std::filesystem::path path_of(const std::string &rel) const { return root_ / rel; }
   const std::filesystem::path &root() const { return root_; }
+  // removes the files of an attempt whose outcome was refused (its lease was lost)
+  void remove_attempt(std::int64_t run_id, int attempt) const;
 
 private:
   std::filesystem::path root_;

@@ -63,7 +63,7 @@ Outcome run_in_thread(const queue::Claim &claim, RunContext &ctx) {
   try {
     const Json resolved = Json::parse(claim.resolved_json);
     // the service refuses file references at submission, so no base directory is needed
-    const RunConfig cfg = build_config(resolved, "/nonexistent");
+    const RunConfig cfg = build_config(resolved, ""); // empty: file references refused
     RunControl control;
     control.stop = &ctx.stop;
     control.progress = ctx.progress;
@@ -164,6 +164,12 @@ Outcome run_in_child(const queue::Claim &claim, RunContext &ctx, const ChildOpti
     ::setrlimit(RLIMIT_AS, &as);
 #endif
     ::setrlimit(RLIMIT_CPU, &cpu);
+    // the server blocks SIGINT/SIGTERM (a sigwait thread takes them) and ignores SIGPIPE;
+    // the engine must get its signals back, or SIGTERM could not stop it gently
+    sigset_t none;
+    sigemptyset(&none);
+    ::sigprocmask(SIG_SETMASK, &none, nullptr);
+    ::signal(SIGPIPE, SIG_DFL);
     ::dup2(pfd[1], 3);
     if (log_fd >= 0) {
       ::dup2(log_fd, 1);

@@ -206,9 +206,10 @@ void WorkerPool::worker_loop(int index) {
       continue;
     }
     if (done) {
-      if (!fc.finished)
+      if (!fc.finished) {
         stats_.lost.fetch_add(1);
-      else if (done->state == "succeeded")
+        artifacts_.remove_attempt(done->id, done->attempt);
+      } else if (done->state == "succeeded")
         stats_.succeeded.fetch_add(1);
       else if (done->state == "failed")
         stats_.failed.fetch_add(1);

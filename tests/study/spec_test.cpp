@@ -288,5 +288,23 @@ TEST(Spec, CsvCellsWithTrailingCharactersAreRejected) {
   EXPECT_THROW(load_config(a, dir), SimError);
   std::filesystem::remove_all(dir);
 }
+
+// an empty base directory (the service) refuses file references without opening anything
+TEST(Spec, EmptyBaseDirRefusesFiles) {
+  Json a{{"preset", "blowfly-lehmann"}};
+  a["kinematics"]["phi"] = {{"type", "tabulated"}, {"file", "/etc/passwd"}, {"column", "phi_deg"}};
+  try {
+    load_config(a, "");
+    FAIL() << "a file reference was accepted";
+  } catch (const SimError &e) {
+    ASSERT_FALSE(e.problems().empty());
+    bool named = false;
+    for (const auto &p : e.problems())
+      named = named || (p.pointer == "/kinematics/phi/file" &&
+                        p.message.find("does not read files") != std::string::npos);
+    EXPECT_TRUE(named) << e.what();
+    EXPECT_EQ(std::string(e.what()).find("root:"), std::string::npos);
+  }
+}
 } // namespace
 } // namespace wb
