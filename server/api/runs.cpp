@@ -75,15 +75,17 @@ Api::Prepared Api::prepare_run(const json &spec, const std::string &where,
   } catch (const SimError &e) {
     fail(422, "Unprocessable Content", "the run spec is not valid", prefixed(e.problems(), where));
   }
-  // blade-element evaluations at most: both wings, every step of every cycle, and with the
-  // induced-velocity closure every iteration of it
-  const double work = 2.0 * static_cast<double>(cfg.insect.wing.blades.size()) *
-                      cfg.sim.steps_per_cycle * cfg.sim.cycles *
-                      (cfg.induced_velocity ? kMaxInducedIterations : 1);
-  if (work > cfg_.max_work)
+  // blade-element evaluations of one pass (both wings, every step of every cycle): the size
+  // limit. The induced-velocity closure repeats the pass until it converges (at most
+  // kMaxInducedIterations times, bounded by the time limit), so the stored estimate that
+  // picks the executor counts every possible pass.
+  const double per_pass = 2.0 * static_cast<double>(cfg.insect.wing.blades.size()) *
+                          cfg.sim.steps_per_cycle * cfg.sim.cycles;
+  const double work = per_pass * (cfg.induced_velocity ? kMaxInducedIterations : 1);
+  if (per_pass > cfg_.max_work)
     fail(422, "Unprocessable Content", "the run is larger than this server accepts",
          {{where + "/simulation",
-           "blades x steps_per_cycle x cycles x 2 wings = " + std::to_string(work) +
+           "blades x steps_per_cycle x cycles x 2 wings = " + std::to_string(per_pass) +
                " blade-element evaluations; this server's limit is " +
                std::to_string(cfg_.max_work)}});
   Prepared p;
@@ -183,7 +185,7 @@ json Api::run_view(store::Db &db, std::int64_t id, std::string *etag) {
             {"progress",
              {{"fraction", s.real(12)}, {"message", s.text(13)}, {"updated_at", time_or_null(14)}}},
             {"time_limit_s", s.real(15)},
-            {"work_blade_element_evaluations", s.real(24)},
+            {"work_blade_element_evaluations_max", s.real(24)},
             {"created_at", time_or_null(18)},
             {"started_at", time_or_null(19)},
             {"finished_at", time_or_null(20)},

@@ -94,7 +94,7 @@ TEST_F(ApiQueue, RunningRunShowsProgress) {
   EXPECT_TRUE(v["started_at"].is_string());
   EXPECT_TRUE(v["finished_at"].is_null());
   EXPECT_FALSE(v["links"].contains("result"));
-  EXPECT_GE(v["work_blade_element_evaluations"].get<double>(), 2.0 * 2000 * 10000 * 10);
+  EXPECT_GE(v["work_blade_element_evaluations_max"].get<double>(), 2.0 * 2000 * 10000 * 10);
   // no result while it runs, and no artifacts yet
   const Reply result = c.get(run_path(b) + "/result");
   expect_problem(result, 409);
