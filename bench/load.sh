@@ -6,7 +6,9 @@
 #   1. the default server: every phase of bench/load_client.cpp (GET and POST while both
 #      workers simulate, then tiny runs end to end);
 #   2. the baseline: the same end-to-end phase with --max-commit-batch 1 (one commit per
-#      write operation, i.e. without group commit), measured in the same run for the ratio.
+#      write operation, i.e. without group commit), measured in the same run for the ratio;
+#   3. both again with every commit made 4 ms slower (--bench-commit-latency-ms 4), which
+#      emulates the ~240 commits/s disk of SERVICE.md (fsync is ~0.2 ms on our VMs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 conns="${1:-8}"; secs="${2:-10}"; tiny="${3:-3000}"
@@ -34,4 +36,13 @@ stop_server
 echo "## baseline: one commit per write operation (--max-commit-batch 1)"
 start_server --max-commit-batch 1
 build/release/bench/wb_load --port "$port" --phase e2e --connections "$conns" --tiny-runs "$tiny"
+stop_server
+slow=$((tiny / 2))
+echo "## slow disk emulated (4 ms per commit), group commit"
+start_server --bench-commit-latency-ms 4
+build/release/bench/wb_load --port "$port" --phase e2e --connections "$conns" --tiny-runs "$slow"
+stop_server
+echo "## slow disk emulated (4 ms per commit), one commit per operation"
+start_server --bench-commit-latency-ms 4 --max-commit-batch 1
+build/release/bench/wb_load --port "$port" --phase e2e --connections "$conns" --tiny-runs "$slow"
 stop_server

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstring>
 #include <iostream>
 #include <mutex>
 #include <set>
@@ -96,6 +97,10 @@ std::map<std::string, long long> states(httplib::Client &c) {
   std::string line;
   while (std::getline(in, line)) {
     const std::string key = "wingbeat_runs{state=\"";
+    for (const char *counter : {"wingbeat_db_transactions_total ", "wingbeat_db_operations_total "})
+      if (line.rfind(counter, 0) == 0)
+        out[std::string(counter, std::strlen(counter) - 1)] =
+            std::stoll(line.substr(std::strlen(counter)));
     if (line.rfind(key, 0) == 0) {
       const auto q = line.find('"', key.size());
       out[line.substr(key.size(), q - key.size())] = std::stoll(line.substr(line.find(' ') + 1));
@@ -230,6 +235,12 @@ int main(int argc, char **argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     const double total_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    const auto after = states(*c);
+    auto delta = [&](const char *k) {
+      return (after.count(k) ? after.at(k) : 0) - (before.count(k) ? before.at(k) : 0);
+    };
+    const long long tx = delta("wingbeat_db_transactions_total"),
+                    ops = delta("wingbeat_db_operations_total");
     out["e2e"] = {{"runs", a.tiny_runs},
                   {"accepted", tiny.size()},
                   {"errors", errs.load()},
@@ -237,7 +248,10 @@ int main(int argc, char **argv) {
                   {"submitted_per_s", double(tiny.size()) / submit_s},
                   {"total_s", total_s},
                   {"succeeded", done},
-                  {"runs_per_s_end_to_end", double(done) / total_s}};
+                  {"runs_per_s_end_to_end", double(done) / total_s},
+                  {"db_transactions", tx},
+                  {"db_operations", ops},
+                  {"operations_per_transaction", tx > 0 ? double(ops) / double(tx) : 0.0}};
     submitted.insert(submitted.end(), tiny.begin(), tiny.end());
   }
 

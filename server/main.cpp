@@ -43,6 +43,7 @@ struct Options {
   double lease_s = 30, heartbeat_s = 1, drain_s = 10;
   double child_threshold = 2e6;
   int commit_batch = 1024;
+  double bench_commit_latency_ms = 0;
   std::size_t child_memory_mb = 4096;
   std::string token_file, engine, web;
   bool quiet = false;
@@ -77,6 +78,8 @@ struct Options {
          "  --web DIR              static front end at / (WINGBEAT_WEB)\n"
          "  --max-commit-batch N   write operations per group commit (WINGBEAT_MAX_COMMIT_BATCH,\n"
          "                         1024; 1 = one commit per operation, for comparison)\n"
+         "  --bench-commit-latency-ms MS  benchmarks only: sleep MS after every commit, to\n"
+         "                         emulate a disk with a slow fsync (bench/load.sh)\n"
          "  --quiet                no start-up banner\n";
   std::exit(code);
 }
@@ -128,6 +131,8 @@ Options parse(int argc, char **argv) {
        [&](auto v) { o.child_memory_mb = std::size_t(to_number("--child-memory-mb", v)); }},
       {"--engine", "WINGBEAT_ENGINE", [&](auto v) { o.engine = v; }},
       {"--web", "WINGBEAT_WEB", [&](auto v) { o.web = v; }},
+      {"--bench-commit-latency-ms", "WINGBEAT_BENCH_COMMIT_LATENCY_MS",
+       [&](auto v) { o.bench_commit_latency_ms = to_number("--bench-commit-latency-ms", v); }},
       {"--max-commit-batch", "WINGBEAT_MAX_COMMIT_BATCH",
        [&](auto v) { o.commit_batch = std::max(1, int(to_number("--max-commit-batch", v))); }},
   };
@@ -269,7 +274,7 @@ int main(int argc, char **argv) {
       wb::store::migrate(db);
     }
     const std::string boot_id = random_hex(8);
-    wb::queue::Writer writer(db_path, o.commit_batch);
+    wb::queue::Writer writer(db_path, o.commit_batch, o.bench_commit_latency_ms);
     wb::queue::Limits limits;
     limits.max_queued = o.max_queued;
     limits.max_retries = o.max_retries;

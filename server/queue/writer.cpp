@@ -2,10 +2,13 @@
 
 #include "store/db.hpp"
 
+#include <chrono>
+
 namespace wb::queue {
 
-Writer::Writer(const std::string &db_path, int max_batch)
-    : db_(db_path), max_batch_(max_batch), thread_([this] { loop(); }) {}
+Writer::Writer(const std::string &db_path, int max_batch, double commit_latency_ms)
+    : db_(db_path), max_batch_(max_batch), commit_latency_ms_(commit_latency_ms),
+      thread_([this] { loop(); }) {}
 
 Writer::~Writer() {
   {
@@ -64,6 +67,8 @@ void Writer::loop() {
         }
       }
       db_.exec("COMMIT");
+      if (commit_latency_ms_ > 0)
+        std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(commit_latency_ms_));
     } catch (...) {
       commit_error = std::current_exception();
       try {

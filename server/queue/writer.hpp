@@ -18,7 +18,9 @@ namespace wb::queue {
 
 class Writer {
 public:
-  explicit Writer(const std::string &db_path, int max_batch = 1024);
+  // commit_latency_ms > 0 sleeps after every COMMIT: a benchmark knob that emulates a disk
+  // with a slow fsync (bench/load.sh), never set in production
+  explicit Writer(const std::string &db_path, int max_batch = 1024, double commit_latency_ms = 0);
   ~Writer(); // drains pending operations, then closes the connection
   Writer(const Writer &) = delete;
   Writer &operator=(const Writer &) = delete;
@@ -67,6 +69,7 @@ private:
 
   store::Db db_;
   int max_batch_;
+  double commit_latency_ms_;
   mutable std::mutex mu_;
   std::condition_variable cv_;
   std::deque<Op> ops_;
