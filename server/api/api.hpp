@@ -70,6 +70,7 @@ private:
                        const std::vector<std::string> &sets);
   nlohmann::json run_view(store::Db &db, std::int64_t id, std::string *etag);
   std::int64_t id_param(const Request &req, const char *what);
+  int page_limit(const Request &req) const; // ?limit=, 1..max_page, default 50
 
   ApiConfig cfg_;
   queue::JobQueue &q_;

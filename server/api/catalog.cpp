@@ -19,6 +19,13 @@ std::vector<std::string> schema_names() {
       out.push_back(line);
   return out;
 }
+// the route's one capture (server/http names it "id")
+std::string name_param(const Request &req) {
+  auto it = req.params.find("name");
+  if (it == req.params.end())
+    it = req.params.find("id");
+  return it == req.params.end() ? "" : it->second;
+}
 } // namespace
 
 Response Api::list_presets(const Request &) {
@@ -37,10 +44,7 @@ Response Api::list_presets(const Request &) {
 }
 
 Response Api::get_preset(const Request &req) {
-  auto it = req.params.find("name");
-  if (it == req.params.end())
-    it = req.params.find("id");
-  const std::string name = it == req.params.end() ? "" : it->second;
+  const std::string name = name_param(req);
   const auto &ps = presets();
   const auto p = ps.find(name);
   if (p == ps.end())
@@ -67,10 +71,7 @@ Response Api::list_schemas(const Request &) {
 }
 
 Response Api::get_schema(const Request &req) {
-  auto it = req.params.find("name");
-  if (it == req.params.end())
-    it = req.params.find("id");
-  const std::string name = it == req.params.end() ? "" : it->second;
+  const std::string name = name_param(req);
   for (const auto &n : schema_names())
     if (n == name) {
       Response r;

@@ -110,4 +110,13 @@ std::int64_t Api::id_param(const Request &req, const char *what) {
   return v;
 }
 
+int Api::page_limit(const Request &req) const {
+  if (!req.has_query("limit"))
+    return 50;
+  long long l = -1;
+  if (!whole_number(req.q("limit"), l) || l < 1 || l > cfg_.max_page)
+    fail(400, "Bad Request", "limit must be from 1 to " + std::to_string(cfg_.max_page));
+  return static_cast<int>(l);
+}
+
 } // namespace wb::api

@@ -48,6 +48,15 @@ Response json_response(int status, const json &doc) {
 
 std::string run_href(std::int64_t id) { return "/v1/runs/" + std::to_string(id); }
 
+// the run's state; 404 when there is no such run
+std::string run_state(store::Db &db, std::int64_t id) {
+  auto s = db.prepare("SELECT state FROM runs WHERE id=?");
+  s.bind(1, id);
+  if (!s.step())
+    fail(404, "Not Found", "no run " + std::to_string(id));
+  return s.text(0);
+}
+
 double number_member(const json &env, const char *key, double def, double lo, double hi,
                      std::vector<Problem> &problems) {
   if (!env.contains(key))
@@ -302,15 +311,7 @@ Response Api::list_runs(const Request &req) {
       fail(400, "Bad Request", "sweep must be a sweep id");
     add_int("sweep_id = ?" + std::to_string(n + 1), sid);
   }
-  int limit = 50;
-  if (req.has_query("limit")) {
-    long long l = -1;
-    limit = whole_number(req.q("limit"), l)
-                ? static_cast<int>(std::clamp<long long>(l, -1, 1 << 20))
-                : -1;
-    if (limit < 1 || limit > cfg_.max_page)
-      fail(400, "Bad Request", "limit must be from 1 to " + std::to_string(cfg_.max_page));
-  }
+  const int limit = page_limit(req);
   if (req.has_query("cursor")) {
     // opaque to clients: "<created_at ms>.<id>" of the last row of the previous page
     const std::string c = req.q("cursor");
@@ -390,17 +391,14 @@ Response Api::cancel_run(const Request &req) {
 Response Api::get_result(const Request &req) {
   const std::int64_t id = id_param(req, "run");
   auto db = readers_.acquire();
-  auto s = db->prepare("SELECT state, result_json FROM runs WHERE id=?");
+  const std::string state = run_state(*db, id);
+  auto s = db->prepare("SELECT result_json FROM runs WHERE id=? AND result_json IS NOT NULL");
   s.bind(1, id);
   if (!s.step())
-    fail(404, "Not Found", "no run " + std::to_string(id));
-  if (s.is_null(1))
     fail(409, "Conflict",
-         "run " + std::to_string(id) + " is " + s.text(0) +
-             "; a result exists only once it "
-             "succeeded");
+         "run " + std::to_string(id) + " is " + state + "; a result exists only once it succeeded");
   Response r;
-  r.body = s.text(1);
+  r.body = s.text(0);
   r.headers.push_back({"Link", "<" + run_href(id) + "/artifacts>; rel=\"artifacts\""});
   return r;
 }
@@ -408,12 +406,7 @@ Response Api::get_result(const Request &req) {
 Response Api::list_artifacts(const Request &req) {
   const std::int64_t id = id_param(req, "run");
   auto db = readers_.acquire();
-  {
-    auto s = db->prepare("SELECT state FROM runs WHERE id=?");
-    s.bind(1, id);
-    if (!s.step())
-      fail(404, "Not Found", "no run " + std::to_string(id));
-  }
+  run_state(*db, id);
   json out = {{"run_id", id}, {"artifacts", json::array()}};
   auto s = db->prepare(
       "SELECT name, media_type, size, sha256 FROM artifacts WHERE run_id=? ORDER BY name");

@@ -278,15 +278,7 @@ Response Api::get_sweep(const Request &req) {
 }
 
 Response Api::list_sweeps(const Request &req) {
-  int limit = 50;
-  if (req.has_query("limit")) {
-    long long l = -1;
-    limit = whole_number(req.q("limit"), l)
-                ? static_cast<int>(std::clamp<long long>(l, -1, 1 << 20))
-                : -1;
-    if (limit < 1 || limit > cfg_.max_page)
-      fail(400, "Bad Request", "limit must be from 1 to " + std::to_string(cfg_.max_page));
-  }
+  const int limit = page_limit(req);
   std::int64_t before = INT64_MAX;
   if (req.has_query("cursor")) {
     long long b = 0;

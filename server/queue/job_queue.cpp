@@ -337,7 +337,9 @@ bool JobQueue::requeue(const Claim &c) {
   return ok;
 }
 
-int JobQueue::reap() {
+int JobQueue::release_selected(const std::string &select_sql,
+                               const std::function<void(store::Stmt &)> &bind,
+                               const std::string &code, const std::string &message) {
   const int n = w_.run([&](Db &db) {
     const std::int64_t now = now_ms();
     struct Row {
@@ -347,16 +349,14 @@ int JobQueue::reap() {
     };
     std::vector<Row> rows;
     {
-      auto s = db.prepare("SELECT id, retries, max_retries, cancel_requested FROM runs WHERE "
-                          "state='running' AND lease_expires < ?");
-      s.bind(1, now);
+      auto s = db.prepare(select_sql);
+      bind(s);
       while (s.step())
         rows.push_back(
             {s.i64(0), static_cast<int>(s.i64(1)), static_cast<int>(s.i64(2)), s.i64(3) != 0});
     }
     for (const auto &r : rows)
-      release_lost(db, r.id, r.retries, r.max_retries, r.cancel, now, "lease_expired",
-                   "the worker's lease expired (no heartbeat)");
+      release_lost(db, r.id, r.retries, r.max_retries, r.cancel, now, code, message);
     return static_cast<int>(rows.size());
   });
   if (n > 0)
@@ -364,32 +364,21 @@ int JobQueue::reap() {
   return n;
 }
 
+int JobQueue::reap() {
+  return release_selected(
+      "SELECT id, retries, max_retries, cancel_requested FROM runs WHERE "
+      "state='running' AND lease_expires < ?",
+      [](store::Stmt &s) { s.bind(1, now_ms()); }, "lease_expired",
+      "the worker's lease expired (no heartbeat)");
+}
+
 int JobQueue::reclaim_other_boots(const std::string &boot_id) {
-  const int n = w_.run([&](Db &db) {
-    const std::int64_t now = now_ms();
-    struct Row {
-      std::int64_t id;
-      int retries, max_retries;
-      bool cancel;
-    };
-    std::vector<Row> rows;
-    {
-      auto s = db.prepare("SELECT id, retries, max_retries, cancel_requested FROM runs WHERE "
-                          "state='running' AND substr(COALESCE(lease_owner,''), 1, ?1) <> ?2");
-      const std::string prefix = boot_id + "/";
-      s.bind(1, static_cast<std::int64_t>(prefix.size())).bind(2, prefix);
-      while (s.step())
-        rows.push_back(
-            {s.i64(0), static_cast<int>(s.i64(1)), static_cast<int>(s.i64(2)), s.i64(3) != 0});
-    }
-    for (const auto &r : rows)
-      release_lost(db, r.id, r.retries, r.max_retries, r.cancel, now, "server_restart",
-                   "the server stopped while the run was in progress");
-    return static_cast<int>(rows.size());
-  });
-  if (n > 0)
-    notify();
-  return n;
+  const std::string prefix = boot_id + "/";
+  return release_selected(
+      "SELECT id, retries, max_retries, cancel_requested FROM runs WHERE state='running' AND "
+      "substr(COALESCE(lease_owner,''), 1, ?1) <> ?2",
+      [&](store::Stmt &s) { s.bind(1, static_cast<std::int64_t>(prefix.size())).bind(2, prefix); },
+      "server_restart", "the server stopped while the run was in progress");
 }
 
 } // namespace wb::queue

@@ -146,6 +146,10 @@ private:
                     bool cancel_requested, std::int64_t now, const std::string &code,
                     const std::string &message);
   double backoff_ms(int retries);
+  // runs selected by select_sql (id, retries, max_retries, cancel_requested) -> release_lost
+  int release_selected(const std::string &select_sql,
+                       const std::function<void(store::Stmt &)> &bind, const std::string &code,
+                       const std::string &message);
 
   Writer &w_;
   Limits limits_;
