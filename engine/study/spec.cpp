@@ -22,19 +22,6 @@ std::string fmt(double x) {
   return os.str();
 }
 
-std::string escape_token(const std::string &t) {
-  std::string s;
-  for (char ch : t) {
-    if (ch == '~')
-      s += "~0";
-    else if (ch == '/')
-      s += "~1";
-    else
-      s += ch;
-  }
-  return s;
-}
-
 // valijson context ["<root>", "[insect]", "[0]"] -> "/insect/0"
 std::string to_pointer(const std::vector<std::string> &ctx) {
   std::string p;
@@ -44,7 +31,7 @@ std::string to_pointer(const std::vector<std::string> &ctx) {
     std::string tok = c;
     if (tok.size() >= 2 && tok.front() == '[' && tok.back() == ']')
       tok = tok.substr(1, tok.size() - 2);
-    p += "/" + escape_token(tok);
+    p += "/" + json_pointer_token(tok);
   }
   return p;
 }
@@ -697,6 +684,19 @@ Json read_json_file(const std::filesystem::path &path) {
     throw SimError(ErrorKind::kInvalidInput, "",
                    "'" + path.string() + "' is not valid JSON: " + e.what());
   }
+}
+
+std::string json_pointer_token(const std::string &t) {
+  std::string s;
+  for (char ch : t) {
+    if (ch == '~')
+      s += "~0";
+    else if (ch == '/')
+      s += "~1";
+    else
+      s += ch;
+  }
+  return s;
 }
 
 } // namespace wb

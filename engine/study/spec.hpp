@@ -71,4 +71,7 @@ void apply_set(Json &spec, const std::string &assignment);
 
 Json read_json_file(const std::filesystem::path &path); // throws SimError(kIo / kInvalidInput)
 
+// RFC 6901 escaping of one reference token ("a/b~c" -> "a~1b~0c")
+std::string json_pointer_token(const std::string &token);
+
 } // namespace wb

@@ -2,19 +2,6 @@
 
 namespace wb::api {
 
-std::string pointer_token(const std::string &key) {
-  std::string out;
-  for (char c : key) {
-    if (c == '~')
-      out += "~0";
-    else if (c == '/')
-      out += "~1";
-    else
-      out += c;
-  }
-  return out;
-}
-
 namespace {
 // depth of nesting outside strings; stops early once over the limit
 int nesting_depth(const std::string &s, int limit) {

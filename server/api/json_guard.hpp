@@ -2,6 +2,7 @@
 // Request bodies are checked before and after parsing, so no document can exhaust the stack
 // (nesting), the schema validator (valijson's std::regex on long strings) or memory.
 #include "api/types.hpp"
+#include "study/spec.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -19,6 +20,6 @@ nlohmann::json parse_body(const Request &req, const JsonLimits &limits);
 void check_strings(const nlohmann::json &doc, const JsonLimits &limits, const std::string &base,
                    std::vector<Problem> &out);
 // RFC 6901 escaping of one reference token
-std::string pointer_token(const std::string &key);
+inline std::string pointer_token(const std::string &key) { return json_pointer_token(key); }
 
 } // namespace wb::api
