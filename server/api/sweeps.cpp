@@ -6,6 +6,7 @@
 #include "api/api.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -347,12 +348,17 @@ Response Api::sweep_table(const Request &req) {
   }
 
   std::string sql = "SELECT ";
-  std::vector<std::pair<int, std::string>> binds;
+  struct Bind {
+    int index;
+    std::string text;
+    std::optional<double> number; // a numeric where-value binds as REAL
+  };
+  std::vector<Bind> binds;
   int n = 1; // ?1 is the sweep id
   for (std::size_t i = 0; i < fields.size(); ++i) {
     FieldExpr e = field_expr(fields[i], n + 1);
     if (!e.bind.empty())
-      binds.push_back({++n, e.bind});
+      binds.push_back({++n, e.bind, std::nullopt});
     sql += (i ? ", " : "") + e.sql;
   }
   sql += " FROM runs WHERE sweep_id = ?1";
@@ -368,13 +374,13 @@ Response Api::sweep_table(const Request &req) {
       }
       FieldExpr e = field_expr(m[1], n + 1);
       if (!e.bind.empty())
-        binds.push_back({++n, e.bind});
+        binds.push_back({++n, e.bind, std::nullopt});
       const std::string value = m[3];
       char *end = nullptr;
-      std::strtod(value.c_str(), &end);
+      const double number = std::strtod(value.c_str(), &end);
       const bool numeric = end && *end == '\0';
       sql += " AND " + e.sql + " " + m[2].str() + " ?" + std::to_string(++n);
-      binds.push_back({n, numeric ? std::string("#") + value : value});
+      binds.push_back({n, value, numeric ? std::optional<double>(number) : std::nullopt});
     }
   }
   if (!problems.empty())
@@ -390,16 +396,16 @@ Response Api::sweep_table(const Request &req) {
   {
     FieldExpr e = field_expr(order, n + 1);
     if (!e.bind.empty())
-      binds.push_back({++n, e.bind});
+      binds.push_back({++n, e.bind, std::nullopt});
     sql += " ORDER BY " + e.sql + (desc ? " DESC" : " ASC") + ", sweep_index";
   }
   auto s = db->prepare_uncached(sql);
   s.bind(1, id);
-  for (const auto &[i, v] : binds) {
-    if (!v.empty() && v[0] == '#')
-      s.bind(i, std::strtod(v.c_str() + 1, nullptr));
+  for (const auto &b : binds) {
+    if (b.number)
+      s.bind(b.index, *b.number);
     else
-      s.bind(i, v);
+      s.bind(b.index, b.text);
   }
   json rows = json::array();
   while (s.step()) {
