@@ -28,5 +28,14 @@ target_include_directories(wb_study SYSTEM PRIVATE ${VALIJSON_INCLUDE_DIR})
 target_compile_definitions(wb_study PRIVATE WB_SCHEMA_DIR="${WB_SOURCE_DIR}/schemas"
   WB_VERSION="${PROJECT_VERSION}")
 
+# off-screen plots: OSMesa (software OpenGL), FreeType text, libpng output (engine/render)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(WB_GFX REQUIRED IMPORTED_TARGET osmesa freetype2 libpng)
+wb_layer(render)
+target_link_libraries(wb_render PUBLIC wb_core PRIVATE PkgConfig::WB_GFX)
+# result documents and sweep tables -> figures
+wb_layer(report)
+target_link_libraries(wb_report PUBLIC wb_render wb_study)
+
 add_executable(wingbeat cli/main.cpp)
-target_link_libraries(wingbeat PRIVATE wb_study wb_warnings)
+target_link_libraries(wingbeat PRIVATE wb_report wb_warnings)

@@ -1,6 +1,6 @@
 # wingbeat-server: one static library per concept, linked one way:
 #   store <- queue <- workers <- api <- http <- main
-# Only http/ includes httplib.h; the engine is reached through wb_study only.
+# Only http/ includes httplib.h; the engine is reached through wb_study and wb_report only.
 find_package(SQLite3 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(Threads REQUIRED)
@@ -34,7 +34,7 @@ target_link_libraries(wbs_store PUBLIC SQLite::SQLite3)
 wb_server_lib(queue)
 target_link_libraries(wbs_queue PUBLIC wbs_store Threads::Threads)
 wb_server_lib(workers)
-target_link_libraries(wbs_workers PUBLIC wbs_queue wb_study PRIVATE OpenSSL::Crypto)
+target_link_libraries(wbs_workers PUBLIC wbs_queue wb_report PRIVATE OpenSSL::Crypto)
 wb_server_lib(api)
 target_link_libraries(wbs_api PUBLIC wbs_workers wb_study)
 wb_server_lib(http)

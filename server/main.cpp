@@ -45,6 +45,7 @@ struct Options {
   int commit_batch = 1024;
   double bench_commit_latency_ms = 0;
   std::size_t child_memory_mb = 4096;
+  int plot_threads = 1; // 0: no plots
   std::string token_file, engine, web;
   bool quiet = false;
 };
@@ -75,6 +76,8 @@ struct Options {
          "  --child-memory-mb N    address-space limit of a child (WINGBEAT_CHILD_MEMORY_MB, "
          "4096)\n"
          "  --engine PATH          the wingbeat binary for child runs (WINGBEAT_ENGINE)\n"
+         "  --plot-threads N       plot rendering threads, one OSMesa context each\n"
+         "                         (WINGBEAT_PLOT_THREADS, 1; 0 = no plots)\n"
          "  --web DIR              static front end at / (WINGBEAT_WEB)\n"
          "  --max-commit-batch N   write operations per group commit (WINGBEAT_MAX_COMMIT_BATCH,\n"
          "                         1024; 1 = one commit per operation, for comparison)\n"
@@ -127,6 +130,8 @@ Options parse(int argc, char **argv) {
       {"--drain", "WINGBEAT_DRAIN", [&](auto v) { o.drain_s = to_number("--drain", v); }},
       {"--child-threshold", "WINGBEAT_CHILD_THRESHOLD",
        [&](auto v) { o.child_threshold = to_number("--child-threshold", v); }},
+      {"--plot-threads", "WINGBEAT_PLOT_THREADS",
+       [&](auto v) { o.plot_threads = int(to_number("--plot-threads", v)); }},
       {"--child-memory-mb", "WINGBEAT_CHILD_MEMORY_MB",
        [&](auto v) { o.child_memory_mb = std::size_t(to_number("--child-memory-mb", v)); }},
       {"--engine", "WINGBEAT_ENGINE", [&](auto v) { o.engine = v; }},
@@ -299,6 +304,11 @@ int main(int argc, char **argv) {
     pc.child.engine = find_engine(o);
     pc.child.scratch = fs::path(o.data) / "tmp";
     pc.child.memory_limit_bytes = o.child_memory_mb << 20;
+    // plots: a fixed number of rendering threads, each with one OSMesa context
+    std::unique_ptr<wb::workers::PlotRenderer> plots;
+    if (o.plot_threads > 0)
+      plots = std::make_unique<wb::workers::PlotRenderer>(o.plot_threads);
+    pc.plots = plots.get();
     wb::workers::WorkerPool pool(queue, artifacts, pc);
 
     wb::api::ApiConfig ac;
@@ -309,6 +319,7 @@ int main(int argc, char **argv) {
     wb::api::HttpMetrics http_metrics;
     wb::api::Api api(ac, queue, readers, artifacts, &pool, http_metrics);
     api.set_writer_stats([&writer] { return writer.stats(); });
+    api.set_plot_renderer(plots.get());
     wb::http::HttpServer http(hc, api, http_metrics);
     const int port = http.bind();
     pool.start();

@@ -534,6 +534,7 @@ RunConfig build_config(const Json &resolved, const std::filesystem::path &base_d
   cfg.sim.cycles = count("/simulation/cycles", 1, 1, kMaxCycles);
   cfg.sim.time_series = rd.bool_or("/output/time_series", true);
   cfg.sim.csv = rd.bool_or("/output/csv", true);
+  cfg.sim.plots = rd.bool_or("/output/plots", true);
 
   // morphology
   cfg.insect.name = rd.str_or("/insect/name", rd.str_or("/name", "insect"));

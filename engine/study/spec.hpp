@@ -29,6 +29,7 @@ struct SimulationOptions {
   int cycles = 1;
   bool time_series = true;
   bool csv = true;
+  bool plots = true; // the service renders the standard plots (output.plots)
 };
 
 struct RunConfig {

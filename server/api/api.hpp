@@ -5,6 +5,7 @@
 // thrown as ApiError and becomes application/problem+json in server/http.
 #include "api/json_guard.hpp"
 #include "api/metrics.hpp"
+#include "api/plot_cache.hpp"
 #include "api/types.hpp"
 #include "queue/job_queue.hpp"
 #include "store/db.hpp"
@@ -36,6 +37,7 @@ public:
       const HttpMetrics &http_metrics);
 
   Response submit_run(const Request &);
+  Response validate_run(const Request &); // POST /v1/validate: the checks of submit, no run
   Response get_run(const Request &);
   Response list_runs(const Request &);
   Response cancel_run(const Request &);
@@ -47,6 +49,11 @@ public:
   Response get_sweep(const Request &);
   Response list_sweeps(const Request &);
   Response sweep_table(const Request &);
+
+  // plots (api/plots.cpp): the stored standard plots and plots rendered on request, cached
+  Response list_plots(const Request &); // GET /v1/runs/{id}/plots
+  Response get_plot(const Request &);   // GET /v1/runs/{id}/plots/{name}.png
+  Response sweep_plot(const Request &); // GET /v1/sweeps/{id}/plot.png
 
   Response list_presets(const Request &);
   Response get_preset(const Request &);
@@ -60,7 +67,9 @@ public:
 
   void set_ready(bool r) { ready_.store(r); }
   void set_writer_stats(std::function<queue::Writer::Stats()> f) { q_writer_stats_ = std::move(f); }
+  void set_plot_renderer(workers::PlotRenderer *r) { plots_ = r; }
   const ApiConfig &config() const { return cfg_; }
+  PlotCache::Stats plot_cache_stats() const { return plot_cache_.stats(); }
 
 private:
   struct Prepared { // a validated run, ready to insert
@@ -68,6 +77,14 @@ private:
   };
   Prepared prepare_run(const nlohmann::json &spec, const std::string &where,
                        const std::vector<std::string> &sets);
+  Prepared parse_submission(const Request &req);
+  struct StoredArtifact {
+    std::string media_type, sha256, bytes;
+  };
+  bool load_artifact(store::Db &db, std::int64_t id, const std::string &name,
+                     StoredArtifact &out) const;
+  nlohmann::json load_result_document(std::int64_t id); // result.json with its time series
+  workers::PlotRenderer &renderer() const;
   nlohmann::json run_view(store::Db &db, std::int64_t id, std::string *etag);
   std::int64_t id_param(const Request &req, const char *what);
   int page_limit(const Request &req) const; // ?limit=, 1..max_page, default 50
@@ -81,8 +98,13 @@ private:
   std::atomic<int> long_polls_{0};
   std::atomic<bool> ready_{false};
   std::function<queue::Writer::Stats()> q_writer_stats_;
+  workers::PlotRenderer *plots_ = nullptr;
+  PlotCache plot_cache_;
 };
 
 std::string iso8601_ms(std::int64_t ms);
+Response json_response(int status, const nlohmann::json &doc); // UTF-8 errors replaced
+std::string run_href(std::int64_t id);                         // "/v1/runs/7"
+std::string run_state_or_404(store::Db &db, std::int64_t id);  // 404 when there is no run
 
 } // namespace wb::api

@@ -110,6 +110,23 @@ std::int64_t Api::id_param(const Request &req, const char *what) {
   return v;
 }
 
+std::string run_href(std::int64_t id) { return "/v1/runs/" + std::to_string(id); }
+
+std::string run_state_or_404(store::Db &db, std::int64_t id) {
+  auto s = db.prepare("SELECT state FROM runs WHERE id=?");
+  s.bind(1, id);
+  if (!s.step())
+    fail(404, "Not Found", "no run " + std::to_string(id));
+  return s.text(0);
+}
+
+Response json_response(int status, const nlohmann::json &doc) {
+  Response r;
+  r.status = status;
+  r.body = doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  return r;
+}
+
 int Api::page_limit(const Request &req) const {
   if (!req.has_query("limit"))
     return 50;

@@ -39,23 +39,7 @@ std::vector<Problem> prefixed(const std::vector<Problem> &ps, const std::string 
   return out;
 }
 
-Response json_response(int status, const json &doc) {
-  Response r;
-  r.status = status;
-  r.body = doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  return r;
-}
-
-std::string run_href(std::int64_t id) { return "/v1/runs/" + std::to_string(id); }
-
-// the run's state; 404 when there is no such run
-std::string run_state(store::Db &db, std::int64_t id) {
-  auto s = db.prepare("SELECT state FROM runs WHERE id=?");
-  s.bind(1, id);
-  if (!s.step())
-    fail(404, "Not Found", "no run " + std::to_string(id));
-  return s.text(0);
-}
+std::string run_state(store::Db &db, std::int64_t id) { return run_state_or_404(db, id); }
 
 double number_member(const json &env, const char *key, double def, double lo, double hi,
                      std::vector<Problem> &problems) {
@@ -109,12 +93,12 @@ Api::Prepared Api::prepare_run(const json &spec, const std::string &where,
   return p;
 }
 
-Response Api::submit_run(const Request &req) {
+// a bare run spec or an envelope {spec, time_limit_s, priority}, validated completely
+Api::Prepared Api::parse_submission(const Request &req) {
   const json body = parse_body(req, cfg_.json);
   if (!body.is_object())
     fail(422, "Unprocessable Content", "the body must be a JSON object",
          {{"", "expected a run spec or {\"spec\": ..., \"time_limit_s\": ...}"}});
-  // either a bare run spec or an envelope {spec, time_limit_s, priority}
   const bool envelope = body.contains("spec");
   std::vector<Problem> problems;
   double time_limit = cfg_.default_time_limit_s, priority = 0;
@@ -140,6 +124,23 @@ Response Api::submit_run(const Request &req) {
   p.run.priority = static_cast<int>(priority);
   if (!idem.empty())
     p.run.idempotency_key = idem;
+  return p;
+}
+
+Response Api::validate_run(const Request &req) {
+  const Prepared p = parse_submission(req);
+  return json_response(200, {{"valid", true},
+                             {"kind", p.run.kind},
+                             {"preset", p.run.preset.empty() ? json(nullptr) : json(p.run.preset)},
+                             {"resolved", json::parse(p.run.resolved_json)},
+                             {"spec_hash", p.run.spec_hash},
+                             {"time_limit_s", p.run.time_limit_s},
+                             {"work_blade_element_evaluations_max", p.run.work}});
+}
+
+Response Api::submit_run(const Request &req) {
+  Prepared p = parse_submission(req);
+  const std::string idem = p.run.idempotency_key.value_or("");
   const queue::SubmitResult r = q_.submit(p.run);
   switch (r.status) {
   case queue::SubmitResult::kQueueFull: {
@@ -420,34 +421,45 @@ Response Api::list_artifacts(const Request &req) {
   return json_response(200, out);
 }
 
+bool Api::load_artifact(store::Db &db, std::int64_t id, const std::string &name,
+                        StoredArtifact &out) const {
+  // looked up by (run, name) in the database; the name is never used as a path
+  auto s = db.prepare(
+      "SELECT media_type, sha256, file, content FROM artifacts WHERE run_id=? AND name=?");
+  s.bind(1, id).bind(2, name);
+  if (!s.step())
+    return false;
+  out.media_type = s.text(0);
+  out.sha256 = s.text(1);
+  if (!s.is_null(3)) {
+    out.bytes = s.text(3);
+    return true;
+  }
+  const std::string rel = s.text(2);
+  if (rel.find("..") != std::string::npos || rel.empty() || rel[0] == '/')
+    throw std::runtime_error("artifact path in the database is not relative: " + rel);
+  std::ifstream in(artifacts_.path_of(rel), std::ios::binary);
+  if (!in)
+    throw std::runtime_error("artifact file missing: " + rel);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  out.bytes = ss.str();
+  return true;
+}
+
 Response Api::get_artifact(const Request &req) {
   const std::int64_t id = id_param(req, "run");
   const auto it = req.params.find("name");
   const std::string name = it == req.params.end() ? "" : it->second;
   auto db = readers_.acquire();
-  // looked up by (run, name) in the database; the name is never used as a path
-  auto s = db->prepare(
-      "SELECT media_type, sha256, file, content FROM artifacts WHERE run_id=? AND name=?");
-  s.bind(1, id).bind(2, name);
-  if (!s.step())
+  StoredArtifact a;
+  if (!load_artifact(*db, id, name, a))
     fail(404, "Not Found",
          "run " + std::to_string(id) + " has no artifact '" + name.substr(0, 80) + "'");
   Response r;
-  r.content_type = s.text(0);
-  if (!s.is_null(3)) {
-    r.body = s.text(3);
-  } else {
-    const std::string rel = s.text(2);
-    if (rel.find("..") != std::string::npos || rel.empty() || rel[0] == '/')
-      throw std::runtime_error("artifact path in the database is not relative: " + rel);
-    std::ifstream in(artifacts_.path_of(rel), std::ios::binary);
-    if (!in)
-      throw std::runtime_error("artifact file missing: " + rel);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    r.body = ss.str();
-  }
-  r.headers.push_back({"ETag", "\"" + s.text(1) + "\""});
+  r.content_type = a.media_type;
+  r.body = std::move(a.bytes);
+  r.headers.push_back({"ETag", "\"" + a.sha256 + "\""});
   r.headers.push_back({"Content-Disposition", "attachment; filename=\"" + name + "\""});
   return r;
 }

@@ -17,13 +17,6 @@ using nlohmann::json;
 
 namespace {
 
-Response json_response(int status, const json &doc) {
-  Response r;
-  r.status = status;
-  r.body = doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  return r;
-}
-
 bool valid_pointer(const std::string &p) {
   // a quote or backslash would break the table's json_extract path
   if (p.empty() || p[0] != '/' || p.find_first_of("\"\\") != std::string::npos)

@@ -197,10 +197,14 @@ HttpServer::HttpServer(HttpConfig cfg, api::Api &api, api::HttpMetrics &metrics)
   srv.Get("/v1/runs/" + id + "/result", route(&api::Api::get_result));
   srv.Get("/v1/runs/" + id + "/artifacts", route(&api::Api::list_artifacts));
   srv.Get("/v1/runs/" + id + "/artifacts/" + id, route(&api::Api::get_artifact));
+  srv.Get("/v1/runs/" + id + "/plots", route(&api::Api::list_plots));
+  srv.Get("/v1/runs/" + id + "/plots/([^/]+)\\.png", route(&api::Api::get_plot));
+  srv.Post("/v1/validate", route(&api::Api::validate_run));
   srv.Post("/v1/sweeps", route(&api::Api::submit_sweep));
   srv.Get("/v1/sweeps", route(&api::Api::list_sweeps));
   srv.Get("/v1/sweeps/" + id, route(&api::Api::get_sweep));
   srv.Get("/v1/sweeps/" + id + "/table", route(&api::Api::sweep_table));
+  srv.Get("/v1/sweeps/" + id + "/plot\\.png", route(&api::Api::sweep_plot));
   srv.Get("/v1/presets", route(&api::Api::list_presets));
   srv.Get("/v1/presets/" + id, route(&api::Api::get_preset));
   srv.Get("/v1/schemas", route(&api::Api::list_schemas));

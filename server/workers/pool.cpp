@@ -2,6 +2,7 @@
 
 #include "store/db.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -114,6 +115,8 @@ std::optional<queue::Finish> WorkerPool::execute(int index, const queue::Claim &
     o.error_code = "worker_error";
     o.error_message = e.what();
   }
+  if (o.kind == Outcome::kSucceeded && cfg_.plots)
+    add_plots(slot, c, o);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   {
@@ -179,6 +182,29 @@ std::optional<queue::Finish> WorkerPool::execute(int index, const queue::Claim &
   }
   stats_.observe(seconds);
   return f;
+}
+
+// the standard plots as artifacts, when the spec's output.plots is on (default); a plot that
+// cannot be rendered is logged and left out: the physics result stands without it
+void WorkerPool::add_plots(Slot &slot, const queue::Claim &c, Outcome &o) {
+  try {
+    const Json spec = Json::parse(c.resolved_json);
+    const Json::json_pointer flag("/output/plots");
+    if (spec.contains(flag) && spec.at(flag).is_boolean() && !spec.at(flag).get<bool>())
+      return;
+    const auto result = std::find_if(o.artifacts.begin(), o.artifacts.end(),
+                                     [](const auto &a) { return a.name == "result.json"; });
+    if (result == o.artifacts.end())
+      return;
+    {
+      std::lock_guard lk(slot.mu);
+      slot.message = "rendering plots";
+    }
+    for (auto &p : standard_plots(*cfg_.plots, result->bytes, "run " + std::to_string(c.id)))
+      o.artifacts.push_back({std::move(p.name), "image/png", std::move(p.bytes)});
+  } catch (const std::exception &e) {
+    std::cerr << "wingbeat-server: run " << c.id << ": plots not rendered: " << e.what() << "\n";
+  }
 }
 
 void WorkerPool::worker_loop(int index) {

@@ -7,6 +7,7 @@
 #include "queue/job_queue.hpp"
 #include "workers/artifact_store.hpp"
 #include "workers/executor.hpp"
+#include "workers/plot_renderer.hpp"
 
 #include <memory>
 #include <mutex>
@@ -22,6 +23,7 @@ struct PoolConfig {
   double reap_s = 5.0;               // reaper interval
   double child_threshold_work = 2e6; // blade-element evaluations above which a child runs it
   ChildOptions child;                // engine path, scratch dir, memory limit
+  PlotRenderer *plots = nullptr;     // renders each succeeded run's plots (output.plots); none
 };
 
 struct PoolStats {
@@ -58,6 +60,7 @@ private:
   void worker_loop(int index);
   void supervisor_loop();
   std::optional<queue::Finish> execute(int index, const queue::Claim &c);
+  void add_plots(Slot &slot, const queue::Claim &c, Outcome &o);
 
   queue::JobQueue &q_;
   const ArtifactStore &artifacts_;
