@@ -15,3 +15,7 @@ target_link_libraries(wb_load PRIVATE ${WB_BENCH_HTTPLIB_LIBRARY} nlohmann_json:
 
 add_executable(wb_bench_service bench_service.cpp)
 target_link_libraries(wb_bench_service PRIVATE wbs_workers benchmark::benchmark wb_warnings)
+
+# wb_bench_render: plot rendering (engine/render)
+add_executable(wb_bench_render bench_render.cpp)
+target_link_libraries(wb_bench_render PRIVATE wb_report benchmark::benchmark wb_warnings)

@@ -2,6 +2,7 @@
 # Installs what wingbeat needs to build and test on Debian 12, and nothing that is already
 # there. Safe to run again. Uses sudo when not root.
 set -euo pipefail
+cd "$(dirname "$0")/.."
 
 packages=(
   build-essential cmake pkg-config git
@@ -9,7 +10,14 @@ packages=(
   libsqlite3-dev sqlite3 libcpp-httplib-dev libssl-dev curl
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format
+  libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core
+  chromium
 )
+# Node.js and npm drive the browser tests (playwright-core); a machine that has node already
+# (e.g. from NodeSource, whose nodejs bundles npm) keeps it: Debian's npm would conflict
+if ! command -v node >/dev/null 2>&1; then
+  packages+=(nodejs npm)
+fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -27,4 +35,14 @@ if ((${#missing[@]})); then
   "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 else
   echo "setup: all packages present"
+fi
+
+# browser-test packages (tests/web/package-lock.json), from the npm registry; never a browser
+# download: the tests drive Debian's /usr/bin/chromium
+if [ -f tests/web/package-lock.json ]; then
+  if [ ! -d tests/web/node_modules/playwright-core ] ||
+     [ tests/web/package-lock.json -nt tests/web/node_modules/.package-lock.json ]; then
+    echo "setup: npm ci in tests/web"
+    PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --prefix tests/web --no-audit --no-fund --loglevel=error
+  fi
 fi

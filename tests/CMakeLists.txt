@@ -10,11 +10,12 @@ target_include_directories(wb_validation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(validation_report validation/report_main.cpp)
 target_link_libraries(validation_report PRIVATE wb_validation wb_warnings)
 
-foreach(dir core model kinematics aero energetics study validation cli)
+foreach(dir core model kinematics aero energetics study render report validation cli)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
   if(srcs)
     add_executable(test_${dir} ${srcs})
-    target_link_libraries(test_${dir} PRIVATE wb_validation GTest::gtest GTest::gtest_main wb_warnings)
+    target_link_libraries(test_${dir} PRIVATE wb_validation wb_report GTest::gtest GTest::gtest_main
+      wb_warnings)
     target_compile_definitions(test_${dir} PRIVATE
       WB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
       WB_CLI_PATH="$<TARGET_FILE:wingbeat>")

@@ -3,12 +3,20 @@
 #include "core/error.hpp"
 
 #include <GL/osmesa.h>
+#include <cstdlib>
 #include <memory>
+#include <mutex>
 #include <string>
 
 namespace wb::render {
 
 GlContext::GlContext() {
+  // llvmpipe rasterizes in the calling thread with LP_NUM_THREADS=0: plots are small, and the
+  // service parallelises over plots (one context per rendering thread), so extra rasterizer
+  // threads only compete for the same cores (docs/PERFORMANCE.md: 1.9x faster on one core).
+  // An explicit LP_NUM_THREADS in the environment is kept. Mesa reads it at its first context.
+  static std::once_flag once;
+  std::call_once(once, [] { ::setenv("LP_NUM_THREADS", "0", 0); });
   // RGBA, no depth, stencil or accumulation buffer: plots are drawn in painter's order
   const int attribs[] = {OSMESA_FORMAT,
                          OSMESA_RGBA,

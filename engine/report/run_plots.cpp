@@ -2,6 +2,7 @@
 
 #include "render/plots.hpp"
 #include "render/renderer.hpp"
+#include "render/ticks.hpp"
 
 #include <algorithm>
 #include <array>
@@ -423,7 +424,13 @@ Figure sweep_figure(const Json &sweep, const Json &table, const SweepPlotOptions
     f.y0 = sv.front();
     f.y1 = sv.back();
     f.levels = 12;
-    f.colorbar_label = yname + (yunit.empty() ? "" : " (" + yunit + ")");
+    double vmax = 0;
+    for (const auto &[k, v] : val)
+      vmax = std::max(vmax, std::abs(v));
+    const render::ScaledUnit su = render::si_prefixed(yunit, vmax);
+    for (auto &[k, v] : val)
+      v *= su.factor;
+    f.colorbar_label = yname + (su.unit.empty() ? "" : " (" + su.unit + ")");
     // resample the (possibly uneven) grid bilinearly onto the plot grid; missing members NaN
     auto lookup = [&](std::size_t i, std::size_t j) {
       const auto it = val.find({xv[i], sv[j]});

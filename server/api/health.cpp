@@ -93,6 +93,19 @@ Response Api::metrics(const Request &) {
       << ws.transactions << "\n# HELP wingbeat_db_operations_total Write operations "
       << "committed in those transactions.\n# TYPE wingbeat_db_operations_total counter\n"
       << "wingbeat_db_operations_total " << ws.operations << "\n";
+  const PlotCache::Stats pc = plot_cache_.stats();
+  out << "# HELP wingbeat_plots_rendered_total Plots rendered (run artifacts and requests).\n"
+         "# TYPE wingbeat_plots_rendered_total counter\nwingbeat_plots_rendered_total "
+      << (plots_ ? plots_->rendered() : 0)
+      << "\n# HELP wingbeat_plot_cache_hits_total Plot requests answered from the cache.\n"
+         "# TYPE wingbeat_plot_cache_hits_total counter\nwingbeat_plot_cache_hits_total "
+      << pc.hits
+      << "\n# HELP wingbeat_plot_cache_misses_total Plot requests rendered anew.\n"
+         "# TYPE wingbeat_plot_cache_misses_total counter\nwingbeat_plot_cache_misses_total "
+      << pc.misses
+      << "\n# HELP wingbeat_plot_cache_bytes Bytes of plots held in the cache.\n"
+         "# TYPE wingbeat_plot_cache_bytes gauge\nwingbeat_plot_cache_bytes "
+      << pc.bytes << "\n";
   Response r;
   r.content_type = "text/plain; version=0.0.4";
   r.body = out.str();
