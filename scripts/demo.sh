@@ -25,6 +25,7 @@ mkdir -p var
         -H 'Idempotency-Key: demo-blowfly-lehmann' -d '{"preset": "blowfly-lehmann"}' |
         tr -d '\r' | sed -n 's/^Location: //p')
       echo "demo run submitted: $url$loc   (result: $url$loc/result)"
+      echo "in a browser: $url/#/runs/${loc##*/}   (runs, new run form, sweeps, presets: $url/)"
       echo "try: curl $url/v1/presets   |   curl '$url/v1/runs?limit=5'   |   docs/API.md"
       exit 0
     fi
