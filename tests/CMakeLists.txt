@@ -51,3 +51,11 @@ foreach(t test_server_http test_server_resilience)
     target_link_libraries(${t} PRIVATE ${WB_HTTPLIB_LIBRARY})
   endif()
 endforeach()
+
+# the browser front end (web/): playwright-core drives Debian's Chromium headless against a
+# real server on an ephemeral port (tests/web/README.md); needs `npm ci --prefix tests/web`
+# (scripts/setup.sh runs it)
+find_program(WB_NODE node REQUIRED)
+add_test(NAME web_browser COMMAND ${WB_NODE} ${WB_SOURCE_DIR}/tests/web/run.mjs
+         $<TARGET_FILE:wingbeat-server> $<TARGET_FILE:wingbeat> ${WB_SOURCE_DIR}/web)
+set_tests_properties(web_browser PROPERTIES TIMEOUT 300)
