@@ -218,6 +218,7 @@ std::string find_engine(const Options &o) {
 } // namespace
 
 int main(int argc, char **argv) {
+  wb::report::prepare_rendering(); // LP_NUM_THREADS, before any thread starts
   const Options o = parse(argc, argv);
   const auto colon = o.listen.rfind(':');
   if (colon == std::string::npos) {

@@ -145,8 +145,10 @@ int main(int argc, char **argv) {
       std::cout << (which == "result" ? wb::result_schema_text() : wb::run_spec_schema_text());
       return 0;
     }
-    if (cmd == "render")
+    if (cmd == "render") {
+      wb::report::prepare_rendering();
       return render_command(argc, argv);
+    }
     if (cmd != "validate" && cmd != "run")
       return usage(std::cerr, 64);
 

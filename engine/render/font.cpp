@@ -41,6 +41,10 @@ std::u32string decode_utf8(const std::string &s) {
       ok = (cb & 0xC0) == 0x80;
       c = (c << 6) | (cb & 0x3F);
     }
+    // RFC 3629: no overlong forms, no UTF-16 surrogates, nothing above U+10FFFF
+    static constexpr char32_t kMinOf[4] = {0, 0x80, 0x800, 0x10000};
+    if (ok && n > 0 && (c < kMinOf[n] || c > 0x10FFFF || (c >= 0xD800 && c <= 0xDFFF)))
+      ok = false;
     if (!ok) {
       out.push_back(0xFFFD);
       ++i;

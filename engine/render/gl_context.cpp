@@ -11,12 +11,7 @@
 namespace wb::render {
 
 GlContext::GlContext() {
-  // llvmpipe rasterizes in the calling thread with LP_NUM_THREADS=0: plots are small, and the
-  // service parallelises over plots (one context per rendering thread), so extra rasterizer
-  // threads only compete for the same cores (docs/PERFORMANCE.md: 1.9x faster on one core).
-  // An explicit LP_NUM_THREADS in the environment is kept. Mesa reads it at its first context.
-  static std::once_flag once;
-  std::call_once(once, [] { ::setenv("LP_NUM_THREADS", "0", 0); });
+  prefer_single_thread_rasterizer();
   // RGBA, no depth, stencil or accumulation buffer: plots are drawn in painter's order
   const int attribs[] = {OSMESA_FORMAT,
                          OSMESA_RGBA,
@@ -34,6 +29,14 @@ GlContext::GlContext() {
   ctx_ = OSMesaCreateContextAttribs(attribs, nullptr);
   if (!ctx_)
     throw SimError(ErrorKind::kIo, "", "OSMesa could not create an off-screen GL context");
+}
+
+// llvmpipe rasterizes in the calling thread with LP_NUM_THREADS=0: plots are small, and the
+// service parallelises over plots (one context per rendering thread), so extra rasterizer
+// threads only compete for the same cores (docs/PERFORMANCE.md "Plots")
+void prefer_single_thread_rasterizer() {
+  static std::once_flag once;
+  std::call_once(once, [] { ::setenv("LP_NUM_THREADS", "0", 0); });
 }
 
 GlContext::~GlContext() {

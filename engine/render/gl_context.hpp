@@ -35,4 +35,9 @@ private:
 // this thread's context, created on first use and destroyed when the thread ends
 GlContext &thread_context();
 
+// sets LP_NUM_THREADS=0 (llvmpipe rasterizes in the calling thread) unless the environment
+// sets it; Mesa reads it at its first context. Call from main() before threads start (setenv
+// is not safe against concurrent getenv); GlContext calls it too, once, as a fallback.
+void prefer_single_thread_rasterizer();
+
 } // namespace wb::render

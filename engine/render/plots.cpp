@@ -159,6 +159,10 @@ Figure map_plot(const MapPlot &p) {
   fig.y.label = p.y_label;
   fig.equal_aspect = p.equal_aspect;
   fig.field = p.field;
+  // a diverging map gets an odd number of classes, so that values near zero fall in the
+  // middle, near-white class instead of light red or light blue
+  if (fig.field->map == Colormap::kDiverging && fig.field->levels % 2 == 0)
+    fig.field->levels += 1;
   fig.x.min = p.field.x0;
   fig.x.max = p.field.x1;
   fig.y.min = p.field.y0;

@@ -17,6 +17,15 @@ void append(png_structp png, png_bytep data, png_size_t n) {
 }
 void no_flush(png_structp) {}
 
+// libpng's messages go into the SimError instead of stderr; the error handler must not
+// return, so it jumps back to the setjmp of the caller
+void on_png_error(png_structp png, png_const_charp message) {
+  if (auto *out = static_cast<std::string *>(png_get_error_ptr(png)))
+    *out = message ? message : "unknown libpng error";
+  png_longjmp(png, 1);
+}
+void on_png_warning(png_structp, png_const_charp) {}
+
 struct Reader {
   const std::string *in;
   std::size_t at = 0;
@@ -33,7 +42,9 @@ void read_from(png_structp png, png_bytep data, png_size_t n) {
 
 std::string encode_png(const std::uint8_t *rgba, int width, int height) {
   std::string out;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  std::string error;
+  png_structp png =
+      png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, on_png_error, on_png_warning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!info) {
     png_destroy_write_struct(&png, nullptr);
@@ -42,7 +53,7 @@ std::string encode_png(const std::uint8_t *rgba, int width, int height) {
   std::vector<std::uint8_t> row(std::size_t(width) * 3);
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    throw SimError(ErrorKind::kIo, "", "libpng failed to encode the image");
+    throw SimError(ErrorKind::kIo, "", "libpng failed to encode the image: " + error);
   }
   png_set_write_fn(png, &out, append, no_flush);
   // level 3 with the SUB and UP filters: within a few per cent of the default size for
@@ -69,7 +80,9 @@ std::string encode_png(const std::uint8_t *rgba, int width, int height) {
 DecodedPng decode_png(const std::string &bytes) {
   if (bytes.size() < 8 || png_sig_cmp(reinterpret_cast<png_const_bytep>(bytes.data()), 0, 8))
     throw SimError(ErrorKind::kInvalidInput, "", "not a PNG file");
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  std::string error;
+  png_structp png =
+      png_create_read_struct(PNG_LIBPNG_VER_STRING, &error, on_png_error, on_png_warning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!info) {
     png_destroy_read_struct(&png, nullptr, nullptr);
@@ -80,9 +93,11 @@ DecodedPng decode_png(const std::string &bytes) {
   std::vector<png_bytep> rows;
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_read_struct(&png, &info, nullptr);
-    throw SimError(ErrorKind::kInvalidInput, "", "corrupt PNG file");
+    throw SimError(ErrorKind::kInvalidInput, "", "corrupt PNG file: " + error);
   }
   png_set_read_fn(png, &reader, read_from);
+  // the header's size is believed only up to the largest plot: the rows are allocated from it
+  png_set_user_limits(png, 16384, 16384);
   png_read_info(png, info);
   png_set_expand(png);
   png_set_strip_16(png);

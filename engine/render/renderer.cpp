@@ -123,7 +123,7 @@ void draw_marker(Marker m, double x, double y, double size, Rgba c) {
 void set_dash(bool dashed) {
   if (dashed) {
     glEnable(GL_LINE_STIPPLE);
-    glLineStipple(3, 0x1FFF >> 1); // long dash, short gap
+    glLineStipple(2, 0x0FFF); // 24 px dash, 8 px gap: reads as dashed in a legend sample too
   } else {
     glDisable(GL_LINE_STIPPLE);
   }
@@ -549,13 +549,17 @@ void draw_figure(const Figure &fig, GlContext &ctx) {
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
   glEnable(GL_LINE_SMOOTH);
   glHint(GL_LINE_SMOOTH_HINT, GL_NICEST);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glClearColor(1, 1, 1, 1);
   glClear(GL_COLOR_BUFFER_BIT);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE); // plots are opaque: alpha stays 1
 
   const double pl = f.L, pt = f.T, pr = f.L + f.W, pb = f.T + f.H;
   glEnable(GL_SCISSOR_TEST);
-  glScissor(int(std::floor(pl)), int(std::floor(H - pb)), int(std::ceil(f.W)) + 1,
-            int(std::ceil(f.H)) + 1);
+  // the frame's own pixel rows and columns (drawn over later), in window coordinates (y up)
+  const int sl = int(std::lround(pl)), st = int(std::lround(pt)), sr = int(std::lround(pr)),
+            sb = int(std::lround(pb));
+  glScissor(sl, H - 1 - sb, sr - sl + 1, sb - st + 1);
   for (const auto &r : fig.regions)
     fill_rect(f.px(std::max(r.x0, f.x0)), f.py(std::min(r.y1, f.y1)), f.px(std::min(r.x1, f.x1)),
               f.py(std::max(r.y0, f.y0)), r.color);

@@ -40,9 +40,10 @@ std::string tick_label(double v, double step) {
     const int decimals = std::max(0, int(-std::floor(std::log10(step) + 1e-9)));
     std::snprintf(buf, sizeof buf, "%.*f", std::min(decimals, 9), v);
   }
-  std::string s = buf;
-  if (!s.empty() && s[0] == '-')
-    s = "\xE2\x88\x92" + s.substr(1); // U+2212 MINUS SIGN
+  // U+2212 MINUS SIGN for the sign of the value and of an exponent ("3e−05")
+  std::string s;
+  for (const char *c = buf; *c; ++c)
+    s += *c == '-' ? std::string("\xE2\x88\x92") : std::string(1, *c);
   return s;
 }
 

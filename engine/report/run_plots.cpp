@@ -1,5 +1,6 @@
 #include "report/run_plots.hpp"
 
+#include "render/gl_context.hpp"
 #include "render/plots.hpp"
 #include "render/renderer.hpp"
 #include "render/ticks.hpp"
@@ -174,7 +175,7 @@ Figure cycle_figure(const Json &result, const Kind &kind, const PlotOptions &opt
 
   render::CyclePlot p;
   p.title = kind.title;
-  if (!opt.quantities.empty() && std::string(kind.name) == "kinematics")
+  if (!opt.quantities.empty()) // the plot's own curves are replaced: its title would mislead
     p.title = "Time series";
   p.quantity = opt.quantities.empty() ? kind.quantity : "value";
   if (!opt.quantities.empty() && qs.size() == 1)
@@ -255,9 +256,10 @@ Figure stroke_figure(const Json &result, const PlotOptions &opt) {
 } // namespace
 
 std::pair<std::string, std::string> split_unit(const std::string &key) {
-  static const std::array<std::pair<const char *, const char *>, 22> kSuffixes = {{
+  static const std::array<std::pair<const char *, const char *>, 23> kSuffixes = {{
       {"_W_per_kg_muscle", "W/kg muscle"},
       {"_W_per_kg_body", "W/kg body"},
+      {"_W_per_kg", "W/kg"},
       {"_J_per_cycle", "J per cycle"},
       {"_N_per_W", "N/W"},
       {"_kg_m2", "kg m\xC2\xB2"},
@@ -291,6 +293,8 @@ std::pair<std::string, std::string> split_unit(const std::string &key) {
   std::replace(name.begin(), name.end(), '_', ' ');
   return {name, unit};
 }
+
+void prepare_rendering() { render::prefer_single_thread_rasterizer(); }
 
 std::string png(const render::Figure &fig) { return render::render_png(fig); }
 
@@ -338,11 +342,16 @@ Figure run_figure(const Json &result, const std::string &name, const PlotOptions
 }
 
 Figure sweep_figure(const Json &sweep, const Json &table, const SweepPlotOptions &opt) {
-  if (opt.width_px < 200 || opt.width_px > 4000 || opt.height_px < 150 || opt.height_px > 4000)
-    bad("/width", "plot size must be 200..4000 x 150..4000 px");
+  if (opt.width_px < 200 || opt.width_px > 4000)
+    bad("/width", "width must be 200..4000 px, got " + std::to_string(opt.width_px));
+  if (opt.height_px < 150 || opt.height_px > 4000)
+    bad("/height", "height must be 150..4000 px, got " + std::to_string(opt.height_px));
+  if (!sweep.is_object() || !sweep.contains("parameters") || !sweep["parameters"].is_array())
+    bad("/parameters", "the sweep document has no parameters array");
   std::vector<std::string> paths;
-  for (const auto &p : sweep.value("parameters", Json::array()))
-    paths.push_back(p.value("path", ""));
+  for (const auto &p : sweep["parameters"])
+    if (p.is_object() && p.contains("path") && p["path"].is_string())
+      paths.push_back(p["path"].get<std::string>());
   if (paths.empty())
     bad("/parameters", "the sweep has no parameters");
   const std::string x = opt.x.empty() ? paths[0] : opt.x;
@@ -355,6 +364,8 @@ Figure sweep_figure(const Json &sweep, const Json &table, const SweepPlotOptions
     bad("/series", "'" + series + "' is not a swept path of this sweep");
   if (series == x)
     bad("/series", "series and x must be different parameters");
+  if (!table.is_object() || !table.contains("rows") || !table["rows"].is_array())
+    bad("/rows", "the sweep table has no rows array");
   const Json &rows = table.at("rows");
   std::string y = opt.y;
   if (y.empty()) {
@@ -450,8 +461,14 @@ Figure sweep_figure(const Json &sweep, const Json &table, const SweepPlotOptions
         double ta, tb;
         locate(xv, qx, a, ta);
         locate(sv, qy, b, tb);
-        const double v = (lookup(a, b) * (1 - ta) + lookup(a + 1, b) * ta) * (1 - tb) +
-                         (lookup(a, b + 1) * (1 - ta) + lookup(a + 1, b + 1) * ta) * tb;
+        // a corner of zero weight does not count: a missing member blanks only where it weighs
+        const double w[4] = {(1 - ta) * (1 - tb), ta * (1 - tb), (1 - ta) * tb, ta * tb};
+        const double c[4] = {lookup(a, b), lookup(a + 1, b), lookup(a, b + 1),
+                             lookup(a + 1, b + 1)};
+        double v = 0;
+        for (int k = 0; k < 4; ++k)
+          if (w[k] != 0)
+            v += w[k] * c[k];
         f.values[std::size_t(j) * std::size_t(nx) + std::size_t(i)] = v;
       }
     m.footnote = foot + (foot.empty() ? "" : " \xC2\xB7 ") + std::to_string(used) + " members" +

@@ -49,6 +49,9 @@ struct SweepPlotOptions {
 // (columns, rows). Members without a value of y are left out (failed or not finished).
 render::Figure sweep_figure(const Json &sweep, const Json &table, const SweepPlotOptions &opt);
 
+// call from main() before starting threads (render::prefer_single_thread_rasterizer)
+void prepare_rendering();
+
 // PNG bytes of a figure (render/renderer.hpp: this thread's off-screen context)
 std::string png(const render::Figure &fig);
 
