@@ -38,4 +38,9 @@ wb_layer(report)
 target_link_libraries(wb_report PUBLIC wb_render wb_study)
 
 add_executable(wingbeat cli/main.cpp)
-target_link_libraries(wingbeat PRIVATE wb_report wb_warnings)
+target_link_libraries(wingbeat PRIVATE wb_study wb_warnings)
+# `wingbeat render` execs wingbeat-render (next to wingbeat): the simulation binary does not
+# load OSMesa, LLVM, FreeType or libpng
+add_executable(wingbeat-render cli/render_main.cpp)
+target_link_libraries(wingbeat-render PRIVATE wb_report wb_warnings)
+add_dependencies(wingbeat wingbeat-render)

@@ -6,12 +6,12 @@
 //                   [--cycles N] [--quantities a,b,...]   plots of a result as PNG files
 // Exit codes: 0 success, 1 run failed (numerical) or cancelled, 2 bad input or unreadable
 // file, 64 bad command line.
-#include "report/run_plots.hpp"
 #include "study/result_io.hpp"
 #include "study/run.hpp"
 #include "study/spec.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -46,82 +46,25 @@ int report(const wb::SimError &e) {
   return e.kind() == wb::ErrorKind::kNumerical ? 1 : 2;
 }
 
-int whole(const std::string &flag, const std::string &v) {
-  char *end = nullptr;
-  const long n = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end != '\0' || n < 0 || n > 100000) {
-    std::cerr << "wingbeat: " << flag << " needs a whole number, got '" << v << "'\n";
-    std::exit(usage(std::cerr, 64));
-  }
-  return int(n);
-}
-
-// wingbeat render: the plots of a result document as plot_<name>.png in --out (by default
-// every plot that fits the result; report/run_plots.hpp), one line per file written
-int render_command(int argc, char **argv) {
-  std::filesystem::path input, out_dir;
-  std::vector<std::string> names;
-  wb::report::PlotOptions opt;
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::cerr << "wingbeat: " << a << " needs a value\n";
-        std::exit(usage(std::cerr, 64));
-      }
-      return argv[++i];
-    };
-    if (a == "--out")
-      out_dir = next();
-    else if (a == "--plot")
-      names.push_back(next());
-    else if (a == "--width")
-      opt.width_px = whole(a, next());
-    else if (a == "--height")
-      opt.height_px = whole(a, next());
-    else if (a == "--cycles")
-      opt.cycles = whole(a, next());
-    else if (a == "--quantities") {
-      const std::string v = next();
-      std::size_t at = 0;
-      while (at <= v.size()) {
-        const std::size_t comma = std::min(v.find(',', at), v.size());
-        if (comma > at)
-          opt.quantities.push_back(v.substr(at, comma - at));
-        at = comma + 1;
-      }
-    } else if (!a.empty() && a[0] != '-' && input.empty())
-      input = a;
-    else {
-      std::cerr << "wingbeat: unexpected argument '" << a << "'\n";
-      return usage(std::cerr, 64);
-    }
-  }
-  if (input.empty() || out_dir.empty()) {
-    std::cerr << "wingbeat: render needs RESULT.json and --out DIR\n";
-    return usage(std::cerr, 64);
-  }
-  const wb::Json result = wb::read_json_file(input);
-  wb::report::check_options(opt);
-  if (names.empty())
-    for (const auto &p : wb::report::run_plot_catalog(result))
-      names.push_back(p.name);
-  if (names.empty())
-    throw wb::SimError(wb::ErrorKind::kInvalidInput, "/time_series",
-                       input.string() + " has no time series to plot (run with "
-                                        "output.time_series on)");
+// `wingbeat render` is the program wingbeat-render next to this one: plotting needs OSMesa,
+// FreeType and libpng (and Mesa's LLVM), which a simulation does not, so `wingbeat run` stays
+// small and starts fast, also under the service's memory limit for child runs
+int exec_render(int argc, char **argv) {
   std::error_code ec;
-  std::filesystem::create_directories(out_dir, ec);
-  for (const auto &name : names) {
-    const std::string bytes = wb::report::png(wb::report::run_figure(result, name, opt));
-    const auto path = out_dir / ("plot_" + name + ".png");
-    std::ofstream f(path, std::ios::binary);
-    f.write(bytes.data(), std::streamsize(bytes.size()));
-    if (!f.flush())
-      throw wb::SimError(wb::ErrorKind::kIo, "", "cannot write " + path.string());
-    std::cout << path.string() << "\t" << bytes.size() << " bytes\n";
-  }
-  return 0;
+  auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec)
+    self = argv[0];
+  const auto tool = self.parent_path() / "wingbeat-render";
+  std::vector<char *> args;
+  std::string name = tool.string();
+  args.push_back(name.data());
+  for (int i = 2; i < argc; ++i)
+    args.push_back(argv[i]);
+  args.push_back(nullptr);
+  ::execv(name.c_str(), args.data());
+  std::cerr << "wingbeat: cannot start " << name << " (" << std::strerror(errno)
+            << "); it is built with wingbeat (target wingbeat-render)\n";
+  return 2;
 }
 
 } // namespace
@@ -145,10 +88,8 @@ int main(int argc, char **argv) {
       std::cout << (which == "result" ? wb::result_schema_text() : wb::run_spec_schema_text());
       return 0;
     }
-    if (cmd == "render") {
-      wb::report::prepare_rendering();
-      return render_command(argc, argv);
-    }
+    if (cmd == "render")
+      return exec_render(argc, argv);
     if (cmd != "validate" && cmd != "run")
       return usage(std::cerr, 64);
 

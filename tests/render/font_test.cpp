@@ -98,10 +98,10 @@ TEST(DecodeUtf8, InvalidBytesBecomeReplacementCharacters) {
     EXPECT_TRUE(c == U'x' || c == U'y' || c == U'(' || c == kReplacement) << unsigned(c);
 }
 
-// KNOWN BUG (fails until engine/render/font.cpp is fixed): overlong encodings, UTF-16
+// Regression (found by this suite): overlong encodings, UTF-16
 // surrogates and code points above U+10FFFF are not UTF-8 (RFC 3629 section 3) and must
 // become U+FFFD; decode_utf8 decodes them ("\xC0\xAF" to '/').
-TEST(DecodeUtf8, KnownBugOverlongSurrogateAndOutOfRangeAreInvalid) {
+TEST(DecodeUtf8, OverlongSurrogateAndOutOfRangeAreInvalid) {
   for (const std::string s :
        {"\xC0\xAF", "\xC1\xBF", "\xE0\x80\xAF", "\xF0\x80\x80\xAF", "\xED\xA0\x80", "\xED\xBF\xBF",
         "\xF4\x90\x80\x80", "\xF7\xBF\xBF\xBF"}) {

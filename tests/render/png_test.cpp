@@ -163,13 +163,13 @@ TEST(Png, HeaderWithoutPixelDataIsInvalidInput) {
   expect_invalid(png, "3 x 2 without pixel data");
 }
 
-// KNOWN BUG (fails until engine/render/png.cpp is fixed): decode_png allocates
+// Regression (found by this suite): decode_png allocates
 // width * height * 4 bytes as the header says before reading any pixel, so a 70-byte file
 // claiming 1000000 x 1000000 px (libpng's default limit) throws std::bad_alloc instead of
 // SimError, and one claiming 20000 x 20000 px zero-fills 1.6 GB first. The fix limits the
 // size with png_set_user_limits. Skipped under AddressSanitizer, which aborts on the
 // allocation instead of throwing.
-TEST(Png, KnownBugHugeClaimedSizeIsRejectedBeforeAllocating) {
+TEST(Png, HugeClaimedSizeIsRejectedBeforeAllocating) {
 #if defined(__SANITIZE_ADDRESS__)
   GTEST_SKIP() << "ASan aborts on the 4 TB allocation that decode_png attempts";
 #else

@@ -155,11 +155,11 @@ TEST(Render, WhiteBackground) {
   EXPECT_GT(count(img, probe::whole(img), probe::is_white), img.width * img.height / 2);
 }
 
-// KNOWN BUG (fails until engine/render/renderer.cpp is fixed): blending with
+// Regression (found by this suite): blending with
 // GL_SRC_ALPHA / GL_ONE_MINUS_SRC_ALPHA also blends the destination alpha, so render_image
 // returns translucent pixels wherever an anti-aliased or translucent primitive was drawn
 // (lines, bands, shading). The plot is opaque (png.hpp); the Image should be too.
-TEST(Render, KnownBugImageIsOpaque) {
+TEST(Render, ImageIsOpaque) {
   Figure fig = basic();
   fig.bands.push_back({0.1, 0.4});
   const Image img = render_image(fig);
@@ -295,14 +295,15 @@ TEST(Render, DataOutsideFixedAxesIsClippedToThePlot) {
   const probe::Frame f = find_frame(img);
   ASSERT_TRUE(f.found);
   EXPECT_GT(count_near(img, f.inside(), series_color(0), 40), 20);
-  EXPECT_LE(line_pixels_outside(img, f).second, 1); // see KnownBugScissor... for the last pixel
+  EXPECT_LE(line_pixels_outside(img, f).second,
+            1); // see ScissorStaysInsideTheFrame for the last pixel
 }
 
-// KNOWN BUG (fails until engine/render/renderer.cpp is fixed): the scissor box is computed
+// Regression (found by this suite): the scissor box is computed
 // with floor/ceil of the fractional plot area plus one pixel, so it reaches one pixel row above
 // the frame (and a column left of it when the left edge rounds up): a curve leaving a fixed
 // y range draws a dot above the frame.
-TEST(Render, KnownBugScissorLeaksOnePixelOutsideTheFrame) {
+TEST(Render, ScissorStaysInsideTheFrame) {
   const Image img = render_image(clipped_sine());
   const probe::Frame f = find_frame(img);
   ASSERT_TRUE(f.found);

@@ -110,10 +110,10 @@ TEST(SplitUnit, TimeSeriesColumnsAndEdgeCases) {
   EXPECT_EQ(split_unit("Nm"), (P{"Nm", ""}));
 }
 
-// KNOWN BUG (fails until engine/report/run_plots.cpp is fixed): the summary key
+// Regression (found by this suite): the summary key
 // elastic_storage_W_per_kg (study/run.cpp, docs/MODEL.md) has no suffix of its own, so it
 // splits at "_kg" into ("elastic storage W per", "kg").
-TEST(SplitUnit, KnownBugWattsPerKilogram) {
+TEST(SplitUnit, WattsPerKilogramWithoutQualifier) {
   using P = std::pair<std::string, std::string>;
   EXPECT_EQ(split_unit("elastic_storage_W_per_kg"), (P{"elastic storage", "W/kg"}));
 }
@@ -563,11 +563,11 @@ TEST(SweepFigure, MapLeavesCellsAroundAMissingMemberEmpty) {
   EXPECT_FALSE(png(f).empty());
 }
 
-// KNOWN BUG (fails until engine/report/run_plots.cpp is fixed): the resampling multiplies a
+// Regression (found by this suite): the resampling multiplies a
 // missing member's NaN by its weight even where the weight is zero, so one failed member
 // blanks every cell it touches completely, also the members' own nodes: here the whole map
 // of a 3 x 2 sweep with one failed member is NaN, although 5 members have values.
-TEST(SweepFigure, KnownBugMissingMemberBlanksKnownNodes) {
+TEST(SweepFigure, MissingMemberBlanksOnlyItsNeighbourhood) {
   SweepPlotOptions o = small_sweep();
   o.map = true;
   const render::Figure f = sweep_figure(two_parameter_sweep(), two_parameter_table(), o);
@@ -625,9 +625,9 @@ TEST(SweepFigure, BadChoicesAreNamed) {
             "/width");
 }
 
-// KNOWN BUG (fails until engine/report/run_plots.cpp is fixed): sweep_figure reports a bad
+// Regression (found by this suite): sweep_figure reports a bad
 // height with the pointer "/width" (check_options says "/height").
-TEST(SweepFigure, KnownBugBadHeightIsNamedHeight) {
+TEST(SweepFigure, BadHeightIsNamedHeight) {
   SweepPlotOptions o = small_sweep();
   o.height_px = 100;
   EXPECT_EQ(error_pointer([&] { sweep_figure(two_parameter_sweep(), two_parameter_table(), o); }),
