@@ -12,6 +12,7 @@
 #include "workers/artifact_store.hpp"
 #include "workers/pool.hpp"
 
+#include <algorithm>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
@@ -185,6 +186,7 @@ Options parse(int argc, char **argv) {
     o.workers = std::max(1u, std::thread::hardware_concurrency());
   if (o.http_threads < 4)
     o.http_threads = 4;
+  o.plot_threads = std::clamp(o.plot_threads, 0, 64);
   return o;
 }
 

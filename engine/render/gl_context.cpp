@@ -10,8 +10,8 @@
 
 namespace wb::render {
 
-GlContext::GlContext() {
-  prefer_single_thread_rasterizer();
+namespace {
+osmesa_context *create_context() {
   // RGBA, no depth, stencil or accumulation buffer: plots are drawn in painter's order
   const int attribs[] = {OSMESA_FORMAT,
                          OSMESA_RGBA,
@@ -26,9 +26,16 @@ GlContext::GlContext() {
                          OSMESA_CONTEXT_MINOR_VERSION,
                          1,
                          0};
-  ctx_ = OSMesaCreateContextAttribs(attribs, nullptr);
-  if (!ctx_)
+  osmesa_context *ctx = OSMesaCreateContextAttribs(attribs, nullptr);
+  if (!ctx)
     throw SimError(ErrorKind::kIo, "", "OSMesa could not create an off-screen GL context");
+  return ctx;
+}
+} // namespace
+
+GlContext::GlContext() {
+  prefer_single_thread_rasterizer();
+  ctx_ = create_context();
 }
 
 // llvmpipe rasterizes in the calling thread with LP_NUM_THREADS=0: plots are small, and the
@@ -51,6 +58,14 @@ void GlContext::bind(int width, int height) {
     throw SimError(ErrorKind::kInvalidInput, "",
                    "image size " + std::to_string(width) + "x" + std::to_string(height) +
                        " px is outside 1.." + std::to_string(max_size()));
+  if (ctx_ && width_ != 0 && (width != width_ || height != height_)) {
+    // Mesa 22's OSMesa keeps the colour buffers of every size a context was made current
+    // with until the context is destroyed (about 4 bytes a pixel per distinct size): a new
+    // size gets a new context, so memory stays bounded by the largest plot
+    OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
+    OSMesaDestroyContext(ctx_);
+    ctx_ = create_context();
+  }
   const std::size_t need = std::size_t(width) * std::size_t(height) * 4;
   if (buffer_.size() < need)
     buffer_.resize(need);

@@ -336,8 +336,15 @@ Figure run_figure(const Json &result, const std::string &name, const PlotOptions
   for (const Kind &k : kCycleKinds)
     if (name == k.name)
       return cycle_figure(result, k, opt);
-  if (name == "stroke")
+  if (name == "stroke") {
+    // the diagram is one cycle of the stored angles: other options would be silently ignored
+    if (!opt.quantities.empty())
+      bad("/quantities", "the stroke diagram draws stroke, deviation and feathering angles; it "
+                         "takes no quantities");
+    if (opt.cycles != 1)
+      bad("/cycles", "the stroke diagram shows one (periodic) cycle; cycles must be 1");
     return stroke_figure(result, opt);
+  }
   bad("/name", "no plot named '" + name + "' (kinematics, forces, power, stroke)");
 }
 
@@ -382,6 +389,16 @@ Figure sweep_figure(const Json &sweep, const Json &table, const SweepPlotOptions
               found = true;
               break;
             }
+  }
+  // a y that no succeeded member has is a mistake, not an empty plot
+  if (!opt.y.empty()) {
+    bool any_succeeded = false, any_value = false;
+    for (const auto &r : rows) {
+      any_succeeded = any_succeeded || r.value("status", "") == "succeeded";
+      any_value = any_value || (r.contains(y) && r[y].is_number());
+    }
+    if (any_succeeded && !any_value)
+      bad("/y", "'" + y + "' is not a summary value of this sweep's members");
   }
   auto num = [](const Json &r, const std::string &k, double &out) {
     const auto it = r.find(k);

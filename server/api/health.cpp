@@ -97,6 +97,10 @@ Response Api::metrics(const Request &) {
   out << "# HELP wingbeat_plots_rendered_total Plots rendered (run artifacts and requests).\n"
          "# TYPE wingbeat_plots_rendered_total counter\nwingbeat_plots_rendered_total "
       << (plots_ ? plots_->rendered() : 0)
+      << "\n# HELP wingbeat_plot_requests_refused_total Plot requests refused (503) because "
+         "the renderer's queue was full.\n# TYPE wingbeat_plot_requests_refused_total counter\n"
+         "wingbeat_plot_requests_refused_total "
+      << (plots_ ? plots_->refused() : 0)
       << "\n# HELP wingbeat_plot_cache_hits_total Plot requests answered from the cache.\n"
          "# TYPE wingbeat_plot_cache_hits_total counter\nwingbeat_plot_cache_hits_total "
       << pc.hits

@@ -15,7 +15,11 @@ class PlotCache {
 public:
   explicit PlotCache(std::size_t max_bytes = 64u << 20) : max_(max_bytes) {}
 
-  std::optional<std::string> get(const std::string &key) {
+  struct Entry {
+    std::string bytes, sha256;
+  };
+
+  std::optional<Entry> get(const std::string &key) {
     std::lock_guard lk(mu_);
     const auto it = index_.find(key);
     if (it == index_.end()) {
@@ -27,15 +31,15 @@ public:
     return it->second->second;
   }
 
-  void put(const std::string &key, std::string bytes) {
+  void put(const std::string &key, Entry e) {
     std::lock_guard lk(mu_);
-    if (bytes.size() > max_ || index_.count(key))
+    if (e.bytes.size() > max_ || index_.count(key))
       return;
-    bytes_ += bytes.size();
-    order_.emplace_front(key, std::move(bytes));
+    bytes_ += e.bytes.size();
+    order_.emplace_front(key, std::move(e));
     index_[key] = order_.begin();
     while (bytes_ > max_) {
-      bytes_ -= order_.back().second.size();
+      bytes_ -= order_.back().second.bytes.size();
       index_.erase(order_.back().first);
       order_.pop_back();
     }
@@ -51,10 +55,10 @@ public:
   }
 
 private:
-  using Entry = std::pair<std::string, std::string>;
+  using Node = std::pair<std::string, Entry>;
   mutable std::mutex mu_;
-  std::list<Entry> order_;
-  std::unordered_map<std::string, std::list<Entry>::iterator> index_;
+  std::list<Node> order_;
+  std::unordered_map<std::string, std::list<Node>::iterator> index_;
   std::size_t max_, bytes_ = 0;
   long long hits_ = 0, misses_ = 0;
 };

@@ -43,7 +43,9 @@ std::vector<std::string> list_query(const Request &req, const char *key) {
   std::vector<Problem> errors;
   bool query = false;
   for (const auto &p : e.problems()) {
-    const bool q = p.pointer.rfind("/time_series", 0) != 0 && p.pointer.rfind("/spec", 0) != 0;
+    // pointers into the stored result or sweep documents are not the client's query
+    const bool q = p.pointer.rfind("/time_series", 0) != 0 && p.pointer.rfind("/spec", 0) != 0 &&
+                   p.pointer.rfind("/parameters", 0) != 0 && p.pointer.rfind("/rows", 0) != 0;
     query = query || q;
     errors.push_back({q ? "/query" + p.pointer : p.pointer, p.message});
   }
@@ -52,13 +54,34 @@ std::vector<std::string> list_query(const Request &req, const char *key) {
   fail(query ? 400 : 409, query ? "Bad Request" : "Conflict", "the plot cannot be drawn", errors);
 }
 
-Response png_response(std::string bytes, const std::string &etag_seed) {
+// PNG with its sha256 as ETag; 304 when the client has it. Run plots never change; a sweep
+// plot changes while members finish, so it is revalidated every time.
+Response png_response(const Request &req, const PlotCache::Entry &e, bool immutable) {
   Response r;
+  const std::string etag = "\"" + e.sha256 + "\"";
+  r.headers.push_back({"ETag", etag});
+  r.headers.push_back({"Cache-Control", immutable ? "private, max-age=3600" : "private, no-cache"});
+  if (req.header("if-none-match") == etag) {
+    r.status = 304;
+    return r;
+  }
   r.content_type = "image/png";
-  r.body = std::move(bytes);
-  r.headers.push_back({"ETag", "\"" + etag_seed + "\""});
-  r.headers.push_back({"Cache-Control", "private, max-age=3600"});
+  r.body = e.bytes;
   return r;
+}
+
+// renders a request's figure behind the runs' plots; a full request queue is 503
+std::string render_request(workers::PlotRenderer &r, render::Figure fig) {
+  try {
+    return r.png(std::move(fig), workers::PlotRenderer::Priority::kRequest);
+  } catch (const workers::RendererBusy &) {
+    ApiError e{503,
+               "Service Unavailable",
+               "the plot renderer is busy; try again shortly",
+               {},
+               {{"Retry-After", "2"}}};
+    throw e;
+  }
 }
 
 // a quantity list from the query names time-series columns: letters, digits, '_'
@@ -137,7 +160,7 @@ Response Api::get_plot(const Request &req) {
     auto db = readers_.acquire();
     StoredArtifact a;
     if (load_artifact(*db, id, "plot_" + name + ".png", a))
-      return png_response(std::move(a.bytes), a.sha256);
+      return png_response(req, {std::move(a.bytes), a.sha256}, true);
   }
   std::ostringstream key;
   key << "run/" << id << "/" << name << "/" << opt.width_px << "x" << opt.height_px << "/c"
@@ -145,18 +168,19 @@ Response Api::get_plot(const Request &req) {
   for (const auto &q : opt.quantities)
     key << q << ",";
   if (auto hit = plot_cache_.get(key.str()))
-    return png_response(std::move(*hit), workers::sha256_hex(*hit));
+    return png_response(req, *hit, true);
   const json doc = load_result_document(id);
-  std::string bytes;
+  PlotCache::Entry e;
   try {
-    bytes = renderer().png(report::run_figure(doc, name, opt));
-  } catch (const SimError &e) {
-    if (!e.problems().empty() && e.problems().front().pointer == "/name")
-      fail(404, "Not Found", e.problems().front().message);
-    plot_problem(e);
+    e.bytes = render_request(renderer(), report::run_figure(doc, name, opt));
+  } catch (const SimError &err) {
+    if (!err.problems().empty() && err.problems().front().pointer == "/name")
+      fail(404, "Not Found", err.problems().front().message);
+    plot_problem(err);
   }
-  plot_cache_.put(key.str(), bytes);
-  return png_response(std::move(bytes), workers::sha256_hex(bytes));
+  e.sha256 = workers::sha256_hex(e.bytes);
+  plot_cache_.put(key.str(), e);
+  return png_response(req, e, true);
 }
 
 Response Api::sweep_plot(const Request &req) {
@@ -174,28 +198,30 @@ Response Api::sweep_plot(const Request &req) {
   opt.height_px = int_query(req, "height", 800, 150, 4000);
   opt.footnote = "sweep " + std::to_string(id);
   check_names(opt.y.empty() ? std::vector<std::string>{} : std::vector<std::string>{opt.y}, "y");
-  // the sweep and its table, as their own resources give them
+  // the sweep first: its state counts are part of the key, so a finished member makes a new
+  // plot, and a cache hit needs no table
   Request sub;
   sub.params["id"] = std::to_string(id);
   const json sweep = json::parse(get_sweep(sub).body);
+  const bool done = sweep.value("done", false);
+  std::ostringstream key;
+  key << "sweep/" << id << "/" << json(sweep.value("counts", json::object())).dump() << "/" << opt.y
+      << "/" << opt.x << "/" << opt.series << "/" << kind << "/" << opt.width_px << "x"
+      << opt.height_px;
+  if (auto hit = plot_cache_.get(key.str()))
+    return png_response(req, *hit, done);
   if (!opt.y.empty())
     sub.query["fields"] = opt.y;
   const json table = json::parse(sweep_table(sub).body);
-  // finished members do not change: the key holds the count of finished members
-  std::ostringstream key;
-  key << "sweep/" << id << "/" << sweep.value("done", json(false)).dump() << "/"
-      << json(sweep.value("counts", json::object())).dump() << "/" << opt.y << "/" << opt.x << "/"
-      << opt.series << "/" << kind << "/" << opt.width_px << "x" << opt.height_px;
-  if (auto hit = plot_cache_.get(key.str()))
-    return png_response(std::move(*hit), workers::sha256_hex(*hit));
-  std::string bytes;
+  PlotCache::Entry e;
   try {
-    bytes = renderer().png(report::sweep_figure(sweep, table, opt));
-  } catch (const SimError &e) {
-    plot_problem(e);
+    e.bytes = render_request(renderer(), report::sweep_figure(sweep, table, opt));
+  } catch (const SimError &err) {
+    plot_problem(err);
   }
-  plot_cache_.put(key.str(), bytes);
-  return png_response(std::move(bytes), workers::sha256_hex(bytes));
+  e.sha256 = workers::sha256_hex(e.bytes);
+  plot_cache_.put(key.str(), e);
+  return png_response(req, e, done);
 }
 
 } // namespace wb::api

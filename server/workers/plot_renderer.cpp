@@ -2,7 +2,8 @@
 
 namespace wb::workers {
 
-PlotRenderer::PlotRenderer(int threads) {
+PlotRenderer::PlotRenderer(int threads, int max_waiting_requests)
+    : max_waiting_requests_(std::size_t(std::max(1, max_waiting_requests))) {
   for (int i = 0; i < std::max(1, threads); ++i)
     threads_.emplace_back([this] { loop(); });
 }
@@ -22,11 +23,12 @@ void PlotRenderer::loop() {
     std::packaged_task<std::string()> task;
     {
       std::unique_lock lk(mu_);
-      cv_.wait(lk, [this] { return stop_ || !tasks_.empty(); });
-      if (tasks_.empty())
+      cv_.wait(lk, [this] { return stop_ || !runs_.empty() || !requests_.empty(); });
+      auto &q = !runs_.empty() ? runs_ : requests_; // a run's plots first
+      if (q.empty())
         return; // stopping and nothing left
-      task = std::move(tasks_.front());
-      tasks_.pop_front();
+      task = std::move(q.front());
+      q.pop_front();
     }
     task(); // exceptions go to the future
     std::lock_guard lk(mu_);
@@ -34,12 +36,20 @@ void PlotRenderer::loop() {
   }
 }
 
-std::string PlotRenderer::png(render::Figure fig) {
+std::string PlotRenderer::png(render::Figure fig, Priority priority) {
   std::packaged_task<std::string()> task([f = std::move(fig)]() { return report::png(f); });
   auto result = task.get_future();
   {
     std::lock_guard lk(mu_);
-    tasks_.push_back(std::move(task));
+    if (priority == Priority::kRequest) {
+      if (requests_.size() >= max_waiting_requests_) {
+        ++refused_;
+        throw RendererBusy();
+      }
+      requests_.push_back(std::move(task));
+    } else {
+      runs_.push_back(std::move(task));
+    }
   }
   cv_.notify_one();
   return result.get();
@@ -50,15 +60,29 @@ std::size_t PlotRenderer::rendered() const {
   return rendered_;
 }
 
+std::size_t PlotRenderer::waiting() const {
+  std::lock_guard lk(mu_);
+  return runs_.size() + requests_.size();
+}
+
+std::size_t PlotRenderer::refused() const {
+  std::lock_guard lk(mu_);
+  return refused_;
+}
+
 std::vector<PlotArtifact> standard_plots(PlotRenderer &renderer, const std::string &result_json,
-                                         const std::string &footnote) {
+                                         const std::string &footnote,
+                                         const std::function<bool()> &stop) {
   const Json doc = Json::parse(result_json);
   std::vector<PlotArtifact> out;
   report::PlotOptions opt;
   opt.footnote = footnote;
-  for (const auto &info : report::run_plot_catalog(doc))
+  for (const auto &info : report::run_plot_catalog(doc)) {
+    if (stop && stop())
+      break;
     out.push_back({"plot_" + info.name + ".png", info.title,
                    renderer.png(report::run_figure(doc, info.name, opt))});
+  }
   return out;
 }
 

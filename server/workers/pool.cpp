@@ -116,7 +116,7 @@ std::optional<queue::Finish> WorkerPool::execute(int index, const queue::Claim &
     o.error_message = e.what();
   }
   if (o.kind == Outcome::kSucceeded && cfg_.plots)
-    add_plots(slot, c, o);
+    add_plots(slot, c, *ctx, o);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   {
@@ -185,8 +185,10 @@ std::optional<queue::Finish> WorkerPool::execute(int index, const queue::Claim &
 }
 
 // the standard plots as artifacts, when the spec's output.plots is on (default); a plot that
-// cannot be rendered is logged and left out: the physics result stands without it
-void WorkerPool::add_plots(Slot &slot, const queue::Claim &c, Outcome &o) {
+// cannot be rendered is logged and left out: the physics result stands without it. A stop
+// (cancel, time limit, shutdown) that arrives meanwhile ends the plotting, not the run: its
+// result is complete, so it is recorded with the plots rendered so far.
+void WorkerPool::add_plots(Slot &slot, const queue::Claim &c, const RunContext &ctx, Outcome &o) {
   try {
     const Json spec = Json::parse(c.resolved_json);
     const Json::json_pointer flag("/output/plots");
@@ -200,7 +202,8 @@ void WorkerPool::add_plots(Slot &slot, const queue::Claim &c, Outcome &o) {
       std::lock_guard lk(slot.mu);
       slot.message = "rendering plots";
     }
-    for (auto &p : standard_plots(*cfg_.plots, result->bytes, "run " + std::to_string(c.id)))
+    const auto stop = [&ctx] { return ctx.stop_reason() != StopReason::kNone; };
+    for (auto &p : standard_plots(*cfg_.plots, result->bytes, "run " + std::to_string(c.id), stop))
       o.artifacts.push_back({std::move(p.name), "image/png", std::move(p.bytes)});
   } catch (const std::exception &e) {
     std::cerr << "wingbeat-server: run " << c.id << ": plots not rendered: " << e.what() << "\n";

@@ -60,7 +60,7 @@ private:
   void worker_loop(int index);
   void supervisor_loop();
   std::optional<queue::Finish> execute(int index, const queue::Claim &c);
-  void add_plots(Slot &slot, const queue::Claim &c, Outcome &o);
+  void add_plots(Slot &slot, const queue::Claim &c, const RunContext &ctx, Outcome &o);
 
   queue::JobQueue &q_;
   const ArtifactStore &artifacts_;

@@ -497,15 +497,31 @@ TEST(SweepFigure, OneParameterIsOneUnlabelledLine) {
 }
 
 TEST(SweepFigure, AllMembersWithoutValues) {
+  // no member has succeeded yet (or all failed): an empty plot that says so
   Json table = two_parameter_table();
-  for (auto &r : table["rows"])
+  for (auto &r : table["rows"]) {
     r["vertical_force_mean_N"] = nullptr;
+    r["status"] = "failed";
+  }
   SweepPlotOptions o = small_sweep();
   o.y = "vertical_force_mean_N";
   const render::Figure f = sweep_figure(two_parameter_sweep(), table, o);
   EXPECT_TRUE(f.lines.empty());
   EXPECT_NE(f.footnote.find("0 members, 6 without a value"), std::string::npos) << f.footnote;
   EXPECT_FALSE(png(f).empty()); // still renders
+}
+
+TEST(SweepFigure, AYNoSucceededMemberHasIsRefused) {
+  Json table = two_parameter_table();
+  SweepPlotOptions o = small_sweep();
+  o.y = "no_such_summary_value_N";
+  try {
+    sweep_figure(two_parameter_sweep(), table, o);
+    FAIL() << "an unknown y was accepted";
+  } catch (const wb::SimError &e) {
+    ASSERT_FALSE(e.problems().empty());
+    EXPECT_EQ(e.problems().front().pointer, "/y");
+  }
 }
 
 constexpr double kMicroForce = 1e6 * kForce; // the map's values are in uN

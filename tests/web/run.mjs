@@ -76,6 +76,7 @@ try {
   await scenario('b', 'invalid values: the client-side and the server-side error next to the field', scenarioB, shared);
   await scenario('c', 'a sweep of one parameter from a run: the table fills with succeeded rows', scenarioC, shared);
   await scenario('d', 'runs list updates without reload, filters, pages; cancel; presets list sources', scenarioD, shared);
+  await scenario('e', 'polls stop on 4xx and recover; a busy plot renderer; a refused y; object URLs freed', scenarioE, shared);
 } catch (e) {
   failed = true;
   console.error(`\nFAIL: ${e.message}`);
@@ -561,6 +562,7 @@ async function scenarioD(page, shared, step) {
     await expectText(page.locator('#run-status .badge'), /cancelled/, 'the run status after Cancel', 12000);
     check((await page.locator('#cancel').count()) === 0, 'no Cancel button once cancelled');
     await expectText(page.locator('#run-error'), /cancel/i, 'the cancellation note');
+    await expectText(page.locator('#live'), /cancel/, 'the announcement of the cancellation');
 
     step('the presets page lists descriptions and sources');
     await page.click('nav a[href="#/presets"]');
@@ -580,4 +582,159 @@ async function scenarioD(page, shared, step) {
   } finally {
     for (const id of started) await api(base, 'POST', `/v1/runs/${id}/cancel`).catch(() => {});
   }
+}
+
+// --- e: the error paths, with some answers of the server replaced (page.route) ---
+async function scenarioE(page, shared, step) {
+  const { base } = shared;
+  const problem = (status, detail, extra = {}) => ({
+    status,
+    contentType: 'application/problem+json',
+    body: JSON.stringify({ title: `HTTP ${status}`, status, detail, ...extra }),
+    headers: extra.headers ?? {},
+  });
+
+  step('a run that goes away: the long poll recovers from a 500 (also by a 304), stops on a 404');
+  const fake = 990001;
+  const now = new Date().toISOString();
+  const fakeRun = {
+    id: fake, status: 'running', kind: 'run', preset: 'blowfly-lehmann', spec: { preset: 'blowfly-lehmann' },
+    progress: { fraction: 0.25, message: 'cycle 1 of 4' }, created_at: now, started_at: now, attempt: 1, retries: 0,
+    cancel_requested: false, work_blade_element_evaluations_max: 1000, time_limit_s: 60,
+  };
+  let polls = 0;
+  let release;
+  const gate = new Promise((r) => (release = r));
+  await page.route((u) => u.pathname === `/v1/runs/${fake}`, async (route) => {
+    if (!new URL(route.request().url()).searchParams.has('wait'))
+      return route.fulfill({ status: 200, contentType: 'application/json', headers: { ETag: '"v1"' }, body: JSON.stringify(fakeRun) });
+    polls += 1;
+    if (polls === 1) return route.fulfill(problem(500, 'a mocked failure'));
+    if (polls === 2) return route.fulfill({ status: 304, headers: { ETag: '"v1"' } });
+    await gate;
+    return route.fulfill(problem(404, `there is no run ${fake}`));
+  });
+  await page.goto(`${base}/#/runs/${fake}`);
+  await expectText(page.locator('#run-status .badge'), /running/, 'the mocked run status');
+  check((await page.locator('#run-status').getAttribute('aria-live')) === null, '#run-status should not be a live region (announce() reports state changes)');
+  await expectText(page.locator('#run-error'), /Lost contact/, 'the lost-contact box after a 500');
+  await page.waitForFunction(() => !/Lost contact/.test(document.querySelector('#run-error')?.textContent ?? ''), null, { timeout: 6000 }).catch(() => {
+    throw new Error('the lost-contact box stayed after a 304');
+  });
+  release();
+  await expectText(page.locator('#run-error'), /is gone; updates stopped/, 'the box after a 404');
+  const after404 = polls;
+  await sleep(2600); // a retry would come after 2 s
+  check(polls === after404, `no poll after a 404: ${polls - after404} more`);
+  await page.unroute((u) => u.pathname === `/v1/runs/${fake}`);
+
+  step('a succeeded run to plot');
+  let runId = shared.runA;
+  if (!runId) {
+    const r = await api(base, 'POST', '/v1/runs', { preset: 'blowfly-lehmann', simulation: { blades: 5, steps_per_cycle: 80 } });
+    runId = r.data.id;
+    for (let i = 0; i < 200 && (await api(base, 'GET', `/v1/runs/${runId}`)).data.status !== 'succeeded'; i++) await sleep(100);
+  }
+  if (!(await shared.serverHasPlots())) return;
+
+  step('a plot with options while the renderer is busy: the notice, then one retry');
+  let busyAnswers = 1;
+  const plotPng = (u) => /^\/v1\/runs\/\d+\/plots\/[^/]+\.png$/.test(u.pathname) && u.searchParams.has('width');
+  await page.route(plotPng, (route) => {
+    if (busyAnswers-- > 0) return route.fulfill(problem(503, 'the plot renderer is busy', { headers: { 'Retry-After': '1' } }));
+    return route.continue();
+  });
+  await page.goto(`${base}/#/runs/${runId}`);
+  await page.locator('#custom-plot-box > summary').click();
+  await page.fill('#cp-width', '800');
+  await page.locator('#custom-plot button[type="submit"]').click();
+  await expectText(page.locator('#custom-plot-out'), /busy rendering plots; retrying in 1 s/, 'the busy notice');
+  await page.waitForFunction(() => {
+    const i = document.querySelector('#custom-plot-img');
+    return i && i.complete && i.naturalWidth === 800;
+  }, null, { timeout: 15000 }).catch(async () => {
+    throw new Error(`the plot did not load after the retry: ${(await page.locator('#custom-plot-out').textContent()).trim()}`);
+  });
+  busyAnswers = 2;
+  await page.locator('#custom-plot button[type="submit"]').click();
+  await expectText(page.locator('#custom-plot-out'), /still busy rendering plots; try again in 1 s/, 'the notice after a second 503');
+  busyAnswers = 0;
+  await page.locator('#custom-plot button[type="submit"]').click();
+  await page.locator('#custom-plot-img').waitFor();
+  const blobUrl = await page.locator('#custom-plot-img').getAttribute('src');
+  check(/^blob:/.test(blobUrl ?? ''), `the plot is an object URL: ${blobUrl}`);
+  await page.unroute(plotPng);
+  step('leaving the page frees the object URL');
+  await page.click('nav a[href="#/runs"]');
+  await page.locator('#runs-table').waitFor();
+  const alive = await page.evaluate((u) => fetch(u).then(() => true, () => false), blobUrl);
+  check(!alive, `the object URL ${blobUrl} is still alive after leaving the run page`);
+
+  step('a finished sweep');
+  let sweepId = shared.sweepC;
+  if (!sweepId) {
+    const r = await api(base, 'POST', '/v1/sweeps', { base: { preset: 'blowfly-lehmann', simulation: { blades: 5, steps_per_cycle: 80 } }, mode: 'grid', parameters: [{ path: '/kinematics/frequency_hz', values: [100, 150] }] });
+    check(r.status === 201 || r.status === 202, `POST /v1/sweeps: ${r.status} ${r.text}`);
+    sweepId = r.data.id;
+  }
+  for (let i = 0; i < 300 && !(await api(base, 'GET', `/v1/sweeps/${sweepId}`)).data.done; i++) await sleep(100);
+
+  step('the sweep poll fails once: a notice, cleared when the server answers again');
+  let sweepGets = 0;
+  const sweepPath = (u) => u.pathname === `/v1/sweeps/${sweepId}`;
+  await page.route(sweepPath, async (route) => {
+    sweepGets += 1;
+    if (sweepGets === 2) return route.fulfill(problem(502, 'a mocked gateway failure'));
+    const res = await route.fetch();
+    const s = await res.json();
+    if (sweepGets === 1) s.done = false; // so that the page polls
+    return route.fulfill({ response: res, body: JSON.stringify(s) });
+  });
+  let plotBusy = 1;
+  const sweepPng = (u) => u.pathname === `/v1/sweeps/${sweepId}/plot.png`;
+  await page.route(sweepPng, (route) => {
+    if (plotBusy-- > 0) return route.fulfill(problem(503, 'the plot renderer is busy', { headers: { 'Retry-After': '1' } }));
+    return route.continue();
+  });
+  await page.goto(`${base}/#/sweeps/${sweepId}`);
+  step('the sweep plot while the renderer is busy');
+  await expectText(page.locator('#sweep-plot'), /busy rendering plots; retrying in 1 s/, 'the busy notice of the sweep plot');
+  await page.waitForFunction(() => {
+    const i = document.querySelector('#sweep-plot-img');
+    return i && i.complete && i.naturalWidth > 0;
+  }, null, { timeout: 15000 }).catch(async () => {
+    throw new Error(`the sweep plot did not load after the retry: ${(await page.locator('#sweep-plot').textContent()).trim()}`);
+  });
+  step('the poll error box');
+  await expectText(page.locator('#sweep-poll-error'), /Lost contact/, 'the sweep poll error', 6000);
+  await page.waitForFunction(() => document.querySelector('#sweep-poll-error')?.childElementCount === 0, null, { timeout: 6000 }).catch(() => {
+    throw new Error('the sweep poll error stayed after the server answered again');
+  });
+  await page.unroute(sweepPath);
+  await page.unroute(sweepPng);
+
+  step('a y that is not a summary value: the server refuses it, shown next to the y select');
+  await page.evaluate(() => {
+    const o = document.createElement('option');
+    o.value = 'no_such_summary_value_N';
+    o.textContent = 'no such summary value [N]';
+    document.querySelector('#plot-y').append(o);
+  });
+  const goodY = await page.locator('#plot-y').inputValue();
+  const plotAnswer = page.waitForResponse((r) => new URL(r.url()).pathname === `/v1/sweeps/${sweepId}/plot.png`);
+  await page.selectOption('#plot-y', 'no_such_summary_value_N');
+  const answer = await plotAnswer;
+  const body = await answer.json().catch(() => ({}));
+  check(answer.status() === 400, `the server should refuse the y with 400, answered ${answer.status()} ${JSON.stringify(body)}`);
+  const yErr = page.locator('#plot-y-error');
+  await expectText(yErr, /\S/, 'the error next to the y select');
+  const yMsg = (body.errors ?? []).find((e) => e.path === '/query/y')?.message;
+  check(yMsg, `the problem names /query/y: ${JSON.stringify(body)}`);
+  check((await yErr.textContent()).includes(yMsg), `the y error should hold "${yMsg}": ${await yErr.textContent()}`);
+  check((await page.locator('#plot-y').getAttribute('aria-invalid')) === 'true', 'the y select should be aria-invalid');
+  check(((await page.locator('#plot-y').getAttribute('aria-describedby')) ?? '').split(/\s+/).includes('plot-y-error'), 'the y select should be described by its error');
+  await page.selectOption('#plot-y', goodY);
+  await page.locator('#sweep-plot-img').waitFor();
+  check(!(await yErr.isVisible()), 'the y error should be gone with a good y');
+  check((await page.locator('#plot-y').getAttribute('aria-invalid')) === null, 'the y select should no longer be invalid');
 }

@@ -9,6 +9,7 @@ const here = path.dirname(fileURLToPath(import.meta.url));
 const webDir = process.env.WB_WEB_DIR ?? path.join(here, '..', '..', 'web');
 const fmt = await import(path.join(webDir, 'js', 'format.js'));
 const sf = await import(path.join(webDir, 'js', 'schema-form.js'));
+const api = await import(path.join(webDir, 'js', 'api.js'));
 
 test('splitUnit: the unit suffix of summary keys', () => {
   const cases = {
@@ -308,4 +309,25 @@ test('the repository run spec schema: every preset round-trips through the form 
   for (const p of ['/simulation/blades', '/simulation/steps_per_cycle', '/kinematics/frequency_hz', '/insect/body/hinge_right_m/1'])
     assert.ok(ps.has(p), p);
   assert.deepEqual(sf.validate(root, { simulation: { blades: 0 } }), [{ path: '/simulation/blades', message: 'must be at least 1' }]);
+});
+
+test('api: permanent refusals, Retry-After, abortable sleep', async () => {
+  for (const st of [400, 401, 403, 404, 409, 410]) assert.equal(api.isPermanent(new api.ApiError(st, 't')), true, String(st));
+  for (const st of [0, 429, 500, 502, 503]) assert.equal(api.isPermanent(new api.ApiError(st, 't')), false, String(st));
+  assert.equal(api.isPermanent(new Error('x')), false);
+  const now = Date.parse('2026-01-01T12:00:00Z');
+  assert.equal(api.retryAfterSeconds('5'), 5);
+  assert.equal(api.retryAfterSeconds(' 30 '), 30);
+  assert.equal(api.retryAfterSeconds('0'), 1, 'at least a second');
+  assert.equal(api.retryAfterSeconds('3600'), 60, 'at most max');
+  assert.equal(api.retryAfterSeconds('3600', { max: 120 }), 120);
+  assert.equal(api.retryAfterSeconds('Thu, 01 Jan 2026 12:00:07 GMT', { now }), 7);
+  assert.equal(api.retryAfterSeconds('Thu, 01 Jan 2026 11:00:00 GMT', { now }), 1, 'a date in the past');
+  for (const v of [null, undefined, '', 'soon', '-3', '1.5']) assert.equal(api.retryAfterSeconds(v), null, String(v));
+  await api.sleep(5);
+  const ac = new AbortController();
+  const p = api.sleep(10000, ac.signal);
+  ac.abort();
+  await assert.rejects(p, { name: 'AbortError' });
+  await assert.rejects(api.sleep(10, ac.signal), { name: 'AbortError' }, 'an aborted signal rejects at once');
 });

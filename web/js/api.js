@@ -83,3 +83,66 @@ export function cached(path) {
 export const presets = () => cached('/v1/presets').then((d) => d.presets);
 export const preset = (id) => cached(`/v1/presets/${encodeURIComponent(id)}`);
 export const runSpecSchema = () => cached('/v1/schemas/run_spec');
+
+/** a refusal that asking again will not change: any 4xx except 429 Too Many Requests */
+export function isPermanent(e) {
+  return e instanceof ApiError && e.status >= 400 && e.status < 500 && e.status !== 429;
+}
+
+/** sleep(ms, signal): resolves after ms, rejects with an AbortError on abort; leaves no listener */
+export function sleep(ms, signal) {
+  return new Promise((resolve, reject) => {
+    if (signal?.aborted) return reject(new DOMException('aborted', 'AbortError'));
+    const onAbort = () => {
+      clearTimeout(t);
+      reject(new DOMException('aborted', 'AbortError'));
+    };
+    const t = setTimeout(() => {
+      signal?.removeEventListener('abort', onAbort);
+      resolve();
+    }, ms);
+    signal?.addEventListener('abort', onAbort, { once: true });
+  });
+}
+
+/**
+ * Whole seconds to wait from a Retry-After header (delta-seconds or an HTTP date), at least 1 and
+ * at most max; null when the header is absent or unreadable.
+ */
+export function retryAfterSeconds(value, { now = Date.now(), max = 60 } = {}) {
+  if (value === null || value === undefined || String(value).trim() === '') return null;
+  const v = String(value).trim();
+  let s;
+  if (/^\d+$/.test(v)) s = Number(v);
+  else {
+    const t = /^[A-Za-z]/.test(v) ? Date.parse(v) : NaN; // an HTTP date starts with the day's name
+    if (Number.isNaN(t)) return null;
+    s = (t - now) / 1000;
+  }
+  return Math.min(max, Math.max(1, Math.ceil(s)));
+}
+
+/**
+ * fetchPlot(url, {signal, cache, onBusy}): fetch a PNG rendered on demand. When the server's plot
+ * renderer is busy (503 with Retry-After) onBusy(seconds) is called and the request is sent once
+ * more after that wait. Returns the last Response (which may be that 503 again).
+ */
+export async function fetchPlot(url, { signal, cache, onBusy } = {}) {
+  const res = await fetch(url, { signal, cache });
+  const wait = res.status === 503 ? retryAfterSeconds(res.headers.get('Retry-After')) : null;
+  if (wait === null) return res;
+  res.body?.cancel().catch(() => {});
+  onBusy?.(wait);
+  await sleep(wait * 1000, signal);
+  return fetch(url, { signal, cache });
+}
+
+/** the problem+json object of a failed Response ({} when its body is not JSON) */
+export async function problemOf(res) {
+  try {
+    const p = await res.json();
+    return p && typeof p === 'object' ? p : {};
+  } catch {
+    return {};
+  }
+}

@@ -78,3 +78,13 @@ export function loading(text = 'Loading…') {
 export function pageHeading(text, ...extra) {
   return h('h1', { tabindex: '-1', id: 'page-title' }, text, ...extra);
 }
+
+/** the text shown while the server's plot renderer is busy (503 with Retry-After) */
+export function busyText(seconds) {
+  return `The server is busy rendering plots; retrying in ${seconds} s.`;
+}
+
+/** the notice for a busy plot renderer; not a live region itself (callers announce it) */
+export function busyNotice(seconds) {
+  return h('p', { class: 'notice busy' }, busyText(seconds));
+}

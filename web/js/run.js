@@ -1,7 +1,7 @@
 // #/runs/ID: status and progress (long poll with ?wait=25 and If-None-Match), the spec, the
 // summary with units, the plots, downloads, cancel, and "create sweep from this run".
 import * as api from './api.js';
-import { h, setChildren, announce, statusBadge, progressBar, errorBox, pageHeading, loading } from './dom.js';
+import { h, setChildren, announce, statusBadge, progressBar, errorBox, pageHeading, loading, busyNotice } from './dom.js';
 import { splitUnit, formatNumber, timeAgo, duration } from './format.js';
 import { href } from './router.js';
 
@@ -14,7 +14,8 @@ export const page = {
   async mount(el, ctx) {
     const id = ctx.params.id;
     const heading = pageHeading(`Run ${id}`);
-    const statusEl = h('div', { class: 'run-status', id: 'run-status', 'aria-live': 'polite' });
+    // not a live region: it is rebuilt on every progress step; announce() reports state changes
+    const statusEl = h('div', { class: 'run-status', id: 'run-status' });
     const actions = h('div', { class: 'actions' });
     const errorSlot = h('div', { id: 'run-error' });
     const facts = h('dl', { class: 'facts' });
@@ -61,17 +62,7 @@ export const page = {
         h('a', { class: 'button secondary', href: href('/new', { from: r.id }) }, 'Edit as new run'),
       );
 
-      setChildren(errorSlot, 
-        r.error
-          ? h(
-              'div',
-              { class: r.status === 'cancelled' ? 'notice' : 'notice error', role: r.status === 'failed' || r.status === 'timed_out' ? 'alert' : null },
-              h('strong', null, r.status === 'cancelled' ? 'Cancelled' : r.status === 'retry_wait' ? 'Waiting to retry' : 'Failed'),
-              `: ${r.error.message} `,
-              h('code', null, r.error.code),
-            )
-          : null,
-      );
+      setChildren(errorSlot, runError(r));
 
       setChildren(facts, 
         ...fact('Preset', r.preset ? h('a', { href: href('/new', { preset: r.preset }) }, r.preset) : 'custom spec'),
@@ -277,18 +268,27 @@ export const page = {
             headers: etag ? { 'If-None-Match': etag } : {},
             signal: ctx.signal,
           });
-          failures = 0;
+          if (failures) {
+            // back in contact (a 304 too): the "Lost contact" box gives way to the run's own error
+            failures = 0;
+            setChildren(errorSlot, runError(run));
+          }
           if (r.status !== 304) {
             etag = r.etag;
             show(r.data);
           }
           // the server answers at once when too many long polls wait: do not spin
-          if (performance.now() - t0 < 500) await sleep(1000, ctx.signal);
+          if (performance.now() - t0 < 500) await api.sleep(1000, ctx.signal);
         } catch (e) {
           if (e.name === 'AbortError') return;
+          if (api.isPermanent(e)) {
+            // 404, 401, 403...: asking again will not help
+            setChildren(errorSlot, errorBox(e, e.status === 404 ? `Run ${id} is gone; updates stopped` : 'The server refused to report on this run; updates stopped'));
+            return;
+          }
           failures += 1;
           setChildren(errorSlot, errorBox(e, 'Lost contact with the server; retrying'));
-          await sleep(Math.min(30000, 1000 * 2 ** failures), ctx.signal).catch(() => {});
+          await api.sleep(Math.min(30000, 1000 * 2 ** failures), ctx.signal).catch(() => {});
         }
       }
     };
@@ -298,6 +298,18 @@ export const page = {
     };
   },
 };
+
+// the run's own error (failed, timed out, cancelled, waiting to retry), or null
+function runError(r) {
+  if (!r?.error) return null;
+  return h(
+    'div',
+    { class: r.status === 'cancelled' ? 'notice' : 'notice error', role: r.status === 'failed' || r.status === 'timed_out' ? 'alert' : null },
+    h('strong', null, r.status === 'cancelled' ? 'Cancelled' : r.status === 'retry_wait' ? 'Waiting to retry' : 'Failed'),
+    `: ${r.error.message} `,
+    h('code', null, r.error.code),
+  );
+}
 
 function fact(term, ...desc) {
   return [h('dt', null, term), h('dd', null, ...desc)];
@@ -368,7 +380,13 @@ function customPlot(plots, runId, signal) {
     quantities.length ? qBox : null,
     h('button', { type: 'submit' }, 'Render'),
   );
-  let url = null;
+  let url = null; // the object URL of the image shown, revoked when replaced or the page is left
+  let inflight = null; // the render asked for last; a new submit aborts it
+  const revoke = () => {
+    if (url) URL.revokeObjectURL(url);
+    url = null;
+  };
+  signal.addEventListener('abort', revoke, { once: true });
   form.addEventListener('submit', async (e) => {
     e.preventDefault();
     const q = [...qBox.querySelectorAll('input:checked')].map((i) => i.value);
@@ -379,19 +397,28 @@ function customPlot(plots, runId, signal) {
     if (q.length) u.searchParams.set('quantities', q.join(','));
     const title = plots.plots.find((p) => p.name === sel.value)?.title ?? sel.value;
     setChildren(out, loading('Rendering…'));
+    revoke(); // its image has just left the page
+    inflight?.abort();
+    const ac = new AbortController();
+    inflight = ac;
+    const both = AbortSignal.any([signal, ac.signal]);
     try {
-      const res = await fetch(u, { signal });
+      // out is a polite live region: the busy notice is read out from there
+      const res = await api.fetchPlot(u, { signal: both, onBusy: (s) => setChildren(out, busyNotice(s)) });
       if (!res.ok) {
-        let p = {};
-        try {
-          p = await res.json();
-        } catch {}
+        const busy = res.status === 503 ? api.retryAfterSeconds(res.headers.get('Retry-After')) : null;
+        const p = await api.problemOf(res);
         const msgs = (p.errors ?? []).map((x) => `${x.path}: ${x.message}`);
-        setChildren(out, h('p', { class: 'notice error', role: 'alert' }, `The plot could not be rendered: ${p.detail ?? res.statusText}${msgs.length ? ` (${msgs.join('; ')})` : ''}`));
+        const text =
+          busy !== null
+            ? `The server is still busy rendering plots; try again in ${busy} s.`
+            : `The plot could not be rendered: ${p.detail ?? res.statusText}${msgs.length ? ` (${msgs.join('; ')})` : ''}`;
+        setChildren(out, h('p', { class: 'notice error', role: 'alert' }, text));
         return;
       }
-      if (url) URL.revokeObjectURL(url);
-      url = URL.createObjectURL(await res.blob());
+      const blob = await res.blob();
+      if (both.aborted) return;
+      url = URL.createObjectURL(blob);
       const caption = `${title}${q.length ? ` (${q.join(', ')})` : ''}, ${cycles.value} cycle${cycles.value === '1' ? '' : 's'}`;
       setChildren(
         out,
@@ -404,6 +431,8 @@ function customPlot(plots, runId, signal) {
       );
     } catch (err) {
       if (err.name !== 'AbortError') setChildren(out, h('p', { class: 'notice error' }, `The plot could not be loaded: ${err.message}`));
+    } finally {
+      if (inflight === ac) inflight = null;
     }
   });
   return h('details', { class: 'custom', id: 'custom-plot-box' }, h('summary', null, 'Render a plot with options'), form, out);
@@ -414,20 +443,6 @@ function formatBytes(n) {
   if (n < 1024) return `${n} B`;
   if (n < 1024 * 1024) return `${(n / 1024).toFixed(1)} KiB`;
   return `${(n / 1024 / 1024).toFixed(1)} MiB`;
-}
-
-function sleep(ms, signal) {
-  return new Promise((resolve, reject) => {
-    const t = setTimeout(resolve, ms);
-    signal?.addEventListener(
-      'abort',
-      () => {
-        clearTimeout(t);
-        reject(new DOMException('aborted', 'AbortError'));
-      },
-      { once: true },
-    );
-  });
 }
 
 async function copy(text) {

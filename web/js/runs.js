@@ -103,11 +103,11 @@ export const page = {
       inflight?.abort();
       const ac = new AbortController();
       inflight = ac;
-      ctx.signal.addEventListener('abort', () => ac.abort(), { once: true });
       try {
         const d = await api.get('/v1/runs', {
           query: { status: state.status, preset: state.preset, sweep: state.sweep, limit: state.limit, cursor: state.cursor },
-          signal: ac.signal,
+          // aborted by a newer load or by leaving the page; adds no listener that outlives the request
+          signal: AbortSignal.any([ctx.signal, ac.signal]),
         });
         setChildren(errorSlot);
         render(d.runs, reset);

@@ -1,7 +1,7 @@
 // #/sweeps/ID: counts by state, the results table (GET /table with chosen summary fields,
 // order and filter), and the server's plot of a summary value against the parameters.
 import * as api from './api.js';
-import { h, setChildren, errorBox, pageHeading, progressBar, statusBadge, announce, loading } from './dom.js';
+import { h, setChildren, errorBox, pageHeading, progressBar, statusBadge, announce, loading, busyNotice, busyText } from './dom.js';
 import { formatNumber, splitUnit, labelOf, timeAgo } from './format.js';
 import { href } from './router.js';
 
@@ -28,6 +28,7 @@ export const page = {
 
     // --- progress ---
     const progress = h('section', { 'aria-labelledby': 'progress-h', id: 'sweep-progress' });
+    const pollError = h('div', { id: 'sweep-poll-error' });
     const describe = h(
       'section',
       { 'aria-labelledby': 'def-h' },
@@ -82,19 +83,27 @@ export const page = {
     const seriesSel = h('select', { id: 'plot-series' }, h('option', { value: '' }, '(none)'), paths.map((p) => h('option', { value: p }, p)));
     const kindSel = h('select', { id: 'plot-kind' }, h('option', { value: 'lines' }, 'lines'), paths.length === 2 ? h('option', { value: 'map' }, 'heat map') : null);
     if (paths.length > 1) seriesSel.value = paths[1];
+    // the server's refusal of a query parameter (/query/y...) is shown next to its select
+    const plotSelects = { y: ySel, x: xSel, series: seriesSel, kind: kindSel };
+    const plotErrors = {};
+    for (const [k, sel] of Object.entries(plotSelects)) {
+      plotErrors[k] = h('p', { class: 'field-error', id: `${sel.id}-error`, hidden: true });
+      sel.setAttribute('aria-describedby', `${sel.id}-error`);
+    }
+    const plotField = (k, label) => h('div', { class: 'field inline' }, label, plotSelects[k], plotErrors[k]);
     const plotOut = h('div', { class: 'plot-out', id: 'sweep-plot' });
     const plotForm = h(
       'form',
       { class: 'plot-controls', id: 'plot-controls' },
-      h('div', { class: 'field inline' }, h('label', { for: 'plot-y' }, 'y'), ySel),
-      h('div', { class: 'field inline' }, h('label', { for: 'plot-x' }, 'x'), xSel),
-      paths.length > 1 ? h('div', { class: 'field inline' }, h('label', { for: 'plot-series', id: 'plot-series-label' }, 'one line per'), seriesSel) : null,
-      paths.length === 2 ? h('div', { class: 'field inline' }, h('label', { for: 'plot-kind' }, 'view'), kindSel) : null,
+      plotField('y', h('label', { for: 'plot-y' }, 'y')),
+      plotField('x', h('label', { for: 'plot-x' }, 'x')),
+      paths.length > 1 ? plotField('series', h('label', { for: 'plot-series', id: 'plot-series-label' }, 'one line per')) : null,
+      paths.length === 2 ? plotField('kind', h('label', { for: 'plot-kind' }, 'view')) : null,
       h('button', { type: 'submit', class: 'secondary small' }, 'Plot'),
     );
     const plotSection = h('section', { 'aria-labelledby': 'plot-h' }, h('h2', { id: 'plot-h' }, 'Plot'), plotForm, plotOut);
 
-    el.append(progress, describe, tableSection, plotSection);
+    el.append(progress, pollError, describe, tableSection, plotSection);
 
     // --- state ---
     let keys = [];
@@ -257,20 +266,37 @@ export const page = {
       const ac = new AbortController();
       plotAbort?.abort();
       plotAbort = ac;
-      ctx.signal.addEventListener('abort', () => ac.abort(), { once: true });
+      const signal = AbortSignal.any([ctx.signal, ac.signal]); // no listener left on ctx.signal
       try {
-        const res = await fetch(u, { cache: 'no-store', signal: ac.signal });
+        const res = await api.fetchPlot(u, {
+          cache: 'no-store',
+          signal,
+          onBusy: (sec) => {
+            setChildren(plotOut, busyNotice(sec));
+            announce(busyText(sec));
+          },
+        });
         if (!res.ok) {
-          let detail = '';
-          try {
-            detail = (await res.json()).detail ?? '';
-          } catch {}
+          const busy = res.status === 503 ? api.retryAfterSeconds(res.headers.get('Retry-After')) : null;
+          const p = await api.problemOf(res);
+          const detail = p.detail ?? '';
+          const fieldProblems = showPlotProblems(p);
           setChildren(plotOut, 
-            h('p', { class: 'muted', id: 'no-sweep-plot' }, res.status === 404 && !detail.includes('sweep') ? 'No plot: this server does not render sweep plots yet (GET /v1/sweeps/{id}/plot.png).' : `No plot: ${detail || res.statusText}`),
+            h(
+              'p',
+              { class: 'muted', id: 'no-sweep-plot' },
+              busy !== null
+                ? `No plot: the server is still busy rendering plots; try again in ${busy} s.`
+                : res.status === 404 && !detail.includes('sweep')
+                  ? 'No plot: this server does not render sweep plots yet (GET /v1/sweeps/{id}/plot.png).'
+                  : `No plot: ${detail || res.statusText}${fieldProblems ? ' (see the marked choice above)' : ''}`,
+            ),
           );
           return;
         }
+        showPlotProblems({});
         const blob = await res.blob();
+        if (signal.aborted) return;
         if (plotUrl) URL.revokeObjectURL(plotUrl);
         plotUrl = URL.createObjectURL(blob);
         const img = h('img', { src: plotUrl, alt: `Plot of ${what}, sweep ${id}`, class: 'plot', id: 'sweep-plot-img', decoding: 'async' });
@@ -280,6 +306,28 @@ export const page = {
       } catch (e) {
         if (e.name !== 'AbortError') setChildren(plotOut, h('p', { class: 'notice error' }, `The plot could not be loaded: ${e.message}`));
       }
+    };
+
+    // marks the selects that a problem+json names (/query/y...) with its messages; the count marked
+    const showPlotProblems = (p) => {
+      let n = 0;
+      for (const [k, sel] of Object.entries(plotSelects)) {
+        const msgs = (p.errors ?? []).filter((x) => x.path === `/query/${k}` || x.path?.startsWith(`/query/${k}/`)).map((x) => x.message);
+        const err = plotErrors[k];
+        if (msgs.length) {
+          n += 1;
+          setChildren(err, p.detail ? `${p.detail}: ${msgs.join('; ')}` : msgs.join('; '));
+          err.hidden = false;
+          sel.setAttribute('aria-invalid', 'true');
+        } else {
+          setChildren(err);
+          err.hidden = true;
+          sel.removeAttribute('aria-invalid');
+        }
+      }
+      // the focus stays on the select that was changed: say what is wrong with it
+      if (n) announce(Object.values(plotErrors).filter((e) => !e.hidden).map((e) => e.textContent).join('; '));
+      return n;
     };
 
     plotForm.addEventListener('submit', (e) => {
@@ -308,6 +356,7 @@ export const page = {
         if (document.visibilityState === 'visible') {
           try {
             const s = await api.get(`/v1/sweeps/${id}`, { signal: ctx.signal });
+            setChildren(pollError); // back in contact
             const changed = JSON.stringify(s.counts) !== JSON.stringify(sweep.counts);
             sweep = s;
             if (changed) {
@@ -318,6 +367,12 @@ export const page = {
             }
           } catch (e) {
             if (e.name === 'AbortError') return;
+            if (api.isPermanent(e)) {
+              setChildren(pollError, errorBox(e, e.status === 404 ? `Sweep ${id} is gone; updates stopped` : 'The server refused to report on this sweep; updates stopped'));
+              return;
+            }
+            // the table and counts stay as they were: say so
+            if (!pollError.childElementCount) setChildren(pollError, errorBox(e, 'Lost contact with the server; the results are not current; retrying'));
           }
         }
         if (!sweep.done) poll();

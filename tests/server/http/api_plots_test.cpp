@@ -56,7 +56,8 @@ TEST_F(ApiPlots, OutputPlotsFalseStoresNoPlotsButTheyCanBeRequested) {
   json spec = tiny_spec();
   spec["output"] = {{"plots", false}};
   const std::int64_t id = succeeded_run(c, spec);
-  for (const auto &a : c.get(run_path(id) + "/artifacts").doc()["artifacts"])
+  const json arts = c.get(run_path(id) + "/artifacts").doc(); // kept: the loop reads into it
+  for (const auto &a : arts["artifacts"])
     EXPECT_EQ(a["name"].get<std::string>().rfind("plot_", 0), std::string::npos) << a;
   const json list = c.get(run_path(id) + "/plots").doc();
   ASSERT_EQ(list["plots"].size(), 4u) << list.dump().substr(0, 400);
@@ -114,6 +115,32 @@ TEST_F(ApiPlots, OptionsRenderOnRequestAndAreCached) {
   EXPECT_EQ(std_plot.body, art.body);
   const std::string metrics = c.get("/metrics").body;
   EXPECT_NE(metrics.find("wingbeat_plot_cache_hits_total"), std::string::npos);
+}
+
+TEST_F(ApiPlots, ETagRevalidationAnswers304) {
+  Client c = client();
+  const std::int64_t id = succeeded_run(c);
+  for (const std::string &target :
+       {run_path(id) + "/plots/forces.png", run_path(id) + "/plots/forces.png?width=500"}) {
+    SCOPED_TRACE(target);
+    const Reply first = c.get(target);
+    ASSERT_EQ(first.status, 200);
+    const std::string etag = first.header("ETag");
+    EXPECT_EQ(etag, "\"" + sha256_hex(first.body) + "\"");
+    const Reply again = c.get(target, {{"If-None-Match", etag}});
+    EXPECT_EQ(again.status, 304);
+    EXPECT_TRUE(again.body.empty());
+    EXPECT_EQ(c.get(target, {{"If-None-Match", "\"other\""}}).status, 200);
+  }
+}
+
+TEST_F(ApiPlots, TheStrokeDiagramRefusesOptionsItWouldIgnore) {
+  Client c = client();
+  const std::int64_t id = succeeded_run(c);
+  expect_problem(c.get(run_path(id) + "/plots/stroke.png?quantities=phi_deg"), 400,
+                 "/query/quantities");
+  expect_problem(c.get(run_path(id) + "/plots/stroke.png?cycles=2"), 400, "/query/cycles");
+  EXPECT_EQ(c.get(run_path(id) + "/plots/stroke.png?width=600&height=400").status, 200);
 }
 
 TEST_F(ApiPlots, BadOptionsAreProblemsWithQueryPointers) {
@@ -175,6 +202,14 @@ TEST_F(ApiPlots, SweepPlotsLinesAndMap) {
             "/plot.png?x=/simulation/blades&series=/kinematics/frequency_hz&width=600&height=400");
   ASSERT_EQ(swapped.status, 200) << swapped.body.substr(0, 300);
   expect_problem(c.get(sweep + "/plot.png?x=/kinematics/nope"), 400, "/query/x");
+  expect_problem(c.get(sweep + "/plot.png?y=no_such_value_N"), 400, "/query/y");
+  expect_problem(c.get(sweep + "/plot.png?y=a%2Cb"), 400, "/query/y/0");
+  // a finished sweep's plot revalidates (no-cache) and answers 304 to its ETag
+  EXPECT_EQ(lines.header("Cache-Control"), "private, max-age=3600");
+  EXPECT_EQ(c.get(sweep + "/plot.png?y=total_power_mean_W&width=800&height=500",
+                  {{"If-None-Match", lines.header("ETag")}})
+                .status,
+            304);
   expect_problem(c.get(sweep + "/plot.png?kind=pie"), 400, "/query/kind");
   expect_problem(c.get(sweep + "/plot.png?width=5"), 400, "/query/width");
   expect_problem(c.get("/v1/sweeps/999999/plot.png"), 404);
