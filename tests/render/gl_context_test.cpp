@@ -3,7 +3,10 @@
 
 #include "core/error.hpp"
 
+#include <GL/gl.h>
+#include <fstream>
 #include <gtest/gtest.h>
+#include <string>
 #include <thread>
 
 namespace wb::render {
@@ -72,3 +75,36 @@ TEST(GlContext, IndependentContexts) {
 
 } // namespace
 } // namespace wb::render
+
+namespace {
+long resident_kib() {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmRSS:", 0) == 0)
+      return std::stol(line.substr(6));
+  return -1;
+}
+} // namespace
+
+// Mesa 22's OSMesa keeps a colour buffer for every size a context was made current with;
+// without a new context per size, 12 distinct 1500 x 1500 plots held about 110 MB more
+// (docs/SERVER.md "Plots"). Memory, not time: the bound is the size of a few buffers.
+TEST(GlContext, DistinctSizesDoNotAccumulateBuffers) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's quarantine keeps freed buffers resident";
+#else
+  wb::render::GlContext ctx;
+  ctx.bind(1500, 1500);
+  ctx.finish();
+  const long before = resident_kib();
+  for (int i = 1; i <= 12; ++i) {
+    ctx.bind(1500 + i, 1500);
+    glClear(GL_COLOR_BUFFER_BIT);
+    ctx.finish();
+  }
+  const long grown_mib = (resident_kib() - before) / 1024;
+  EXPECT_LT(grown_mib, 50) << "12 sizes of 1500 x 1500 px (9 MB a buffer) grew RSS by " << grown_mib
+                           << " MiB";
+#endif
+}
