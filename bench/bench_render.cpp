@@ -35,7 +35,7 @@ Figure line_plot(int points) {
 
 void BM_LinePlot10kPng(benchmark::State &state) {
   const Figure fig = line_plot(10000);
-  std::size_t bytes = 0;
+  std::size_t bytes = render_png(fig).size(); // warm-up: llvmpipe compiles its shaders once
   for (auto _ : state)
     bytes = render_png(fig).size();
   state.counters["plots_per_s"] =
@@ -46,6 +46,7 @@ BENCHMARK(BM_LinePlot10kPng)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_LinePlot10kDrawOnly(benchmark::State &state) {
   const Figure fig = line_plot(10000);
+  render_image(fig); // warm-up
   for (auto _ : state)
     benchmark::DoNotOptimize(render_image(fig).rgba.data());
 }
@@ -94,6 +95,7 @@ void BM_FieldMap256(benchmark::State &state) {
       f.v.push_back(x);
     }
   const Figure fig = map_plot(m);
+  render_png(fig); // warm-up
   for (auto _ : state)
     benchmark::DoNotOptimize(render_png(fig).size());
 }

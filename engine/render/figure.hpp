@@ -27,6 +27,9 @@ struct Line {
   Marker marker = Marker::kNone;
   float marker_px = 7.0f;
   bool draw_line = true;
+  // more than 4 points per pixel column are aggregated to each column's first, lowest,
+  // highest and last point (M4, renderer.cpp), which draws the same pixels; false: every point
+  bool aggregate = true;
   // shade the area between the curve and y = 0 where y < 0 (negative power = elastic storage)
   bool shade_negative = false;
   std::string negative_label; // legend text of that shading

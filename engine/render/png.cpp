@@ -56,8 +56,8 @@ std::string encode_png(const std::uint8_t *rgba, int width, int height) {
     throw SimError(ErrorKind::kIo, "", "libpng failed to encode the image: " + error);
   }
   png_set_write_fn(png, &out, append, no_flush);
-  // level 3 with the SUB and UP filters: within a few per cent of the default size for
-  // plots (large flat areas), at about a third of the time (docs/PERFORMANCE.md)
+  // zlib level 3 with the SUB and UP filters: half the time of libpng's default (level 6,
+  // every filter) for 14 % more bytes on a 1200x800 line plot (docs/PERFORMANCE.md "Plots")
   png_set_compression_level(png, 3);
   png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB | PNG_FILTER_UP);
   png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), 8, PNG_COLOR_TYPE_RGB,

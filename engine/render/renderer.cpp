@@ -129,9 +129,21 @@ void set_dash(bool dashed) {
   }
 }
 
+// Points of one pixel column of a dense polyline: its first, lowest, highest and last point
+// (the M4 aggregation of Jugel et al. 2014, "M4: a visualization-oriented time series data
+// aggregation"). A line through these four per column draws the same pixels as one through
+// every point, so a 10,000-point curve costs about 4 points per column of the plot.
+struct ColumnPoints {
+  bool active = false;
+  long column = 0;
+  std::size_t first = 0, low = 0, high = 0, last = 0;
+  float ly = 0, hy = 0; // pixel y of low (the largest pixel y) and high (the smallest)
+};
+
 // a polyline through finite points; NaN or inf breaks it
 void draw_polyline(const Frame &f, const Line &ln, std::vector<float> &buf) {
   const std::size_t n = std::min(ln.x.size(), ln.y.size());
+  const bool decimate = ln.aggregate && double(n) > 4 * f.W;
   auto flush = [&]() {
     if (buf.size() >= 4) {
       glVertexPointer(2, GL_FLOAT, 0, buf.data());
@@ -139,16 +151,53 @@ void draw_polyline(const Frame &f, const Line &ln, std::vector<float> &buf) {
     }
     buf.clear();
   };
+  auto point = [&](std::size_t i) {
+    buf.push_back(float(f.px(ln.x[i])));
+    buf.push_back(float(f.py(ln.y[i])));
+  };
+  ColumnPoints col;
+  auto emit = [&]() { // the column's points in their original order, each once
+    if (!col.active)
+      return;
+    std::size_t idx[4] = {col.first, col.low, col.high, col.last};
+    std::sort(idx, idx + 4);
+    for (int k = 0; k < 4; ++k)
+      if (k == 0 || idx[k] != idx[k - 1])
+        point(idx[k]);
+    col.active = false;
+  };
   buf.clear();
   glEnableClientState(GL_VERTEX_ARRAY);
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(ln.x[i]) || !std::isfinite(ln.y[i])) {
+      emit();
       flush();
       continue;
     }
-    buf.push_back(float(f.px(ln.x[i])));
-    buf.push_back(float(f.py(ln.y[i])));
+    if (!decimate) {
+      point(i);
+      continue;
+    }
+    const double x = f.px(ln.x[i]);
+    const auto y = float(f.py(ln.y[i]));
+    const long c = long(std::floor(x));
+    if (col.active && c != col.column)
+      emit();
+    if (!col.active) {
+      col = {true, c, i, i, i, i, y, y};
+      continue;
+    }
+    col.last = i;
+    if (y > col.ly) {
+      col.low = i;
+      col.ly = y;
+    }
+    if (y < col.hy) {
+      col.high = i;
+      col.hy = y;
+    }
   }
+  emit();
   flush();
   glDisableClientState(GL_VERTEX_ARRAY);
 }
