@@ -56,10 +56,13 @@ std::string encode_png(const std::uint8_t *rgba, int width, int height) {
     throw SimError(ErrorKind::kIo, "", "libpng failed to encode the image: " + error);
   }
   png_set_write_fn(png, &out, append, no_flush);
-  // zlib level 3 with the SUB and UP filters: half the time of libpng's default (level 6,
-  // every filter) for 14 % more bytes on a 1200x800 line plot (docs/PERFORMANCE.md "Plots")
+  // zlib level 3 with the UP filter alone: 9.0 ms for a 1200x800 line plot against 38 ms for
+  // libpng's default (level 6, the filter chosen per row among all five) and 13.6 ms for
+  // SUB|UP, for 12 % more bytes than the default (docs/PERFORMANCE.md "Plots"); plots are
+  // flat areas and horizontal runs, which UP predicts well, and one filter skips the per-row
+  // filter search
   png_set_compression_level(png, 3);
-  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB | PNG_FILTER_UP);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
   png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), 8, PNG_COLOR_TYPE_RGB,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
   png_write_info(png, info);
