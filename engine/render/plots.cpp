@@ -24,14 +24,20 @@ double max_abs(const std::vector<double> &v) {
   return m;
 }
 
-} // namespace
-
-Figure cycle_plot(const CyclePlot &p) {
+// size, title and footnote, which every plot kind has
+template <class Plot> Figure base_figure(const Plot &p) {
   Figure fig;
   fig.width_px = p.width_px;
   fig.height_px = p.height_px;
   fig.title = p.title;
   fig.footnote = p.footnote;
+  return fig;
+}
+
+} // namespace
+
+Figure cycle_plot(const CyclePlot &p) {
+  Figure fig = base_figure(p);
   double m = 0;
   for (const auto &c : p.curves)
     m = std::max(m, max_abs(c.y));
@@ -74,11 +80,7 @@ Figure cycle_plot(const CyclePlot &p) {
 }
 
 Figure sweep_plot(const SweepPlot &p) {
-  Figure fig;
-  fig.width_px = p.width_px;
-  fig.height_px = p.height_px;
-  fig.title = p.title;
-  fig.footnote = p.footnote;
+  Figure fig = base_figure(p);
   double m = 0;
   for (const auto &g : p.groups)
     m = std::max(m, max_abs(g.y));
@@ -109,11 +111,7 @@ Figure sweep_plot(const SweepPlot &p) {
 }
 
 Figure eigen_plot(const EigenPlot &p) {
-  Figure fig;
-  fig.width_px = p.width_px;
-  fig.height_px = p.height_px;
-  fig.title = p.title;
-  fig.footnote = p.footnote;
+  Figure fig = base_figure(p);
   fig.x.label = "Re(\xCE\xBB) (" + p.unit + ")";
   fig.y.label = "Im(\xCE\xBB) (" + p.unit + ")";
   fig.zero_lines = true;
@@ -150,11 +148,7 @@ Figure eigen_plot(const EigenPlot &p) {
 }
 
 Figure map_plot(const MapPlot &p) {
-  Figure fig;
-  fig.width_px = p.width_px;
-  fig.height_px = p.height_px;
-  fig.title = p.title;
-  fig.footnote = p.footnote;
+  Figure fig = base_figure(p);
   fig.x.label = p.x_label;
   fig.y.label = p.y_label;
   fig.equal_aspect = p.equal_aspect;
@@ -177,11 +171,7 @@ Figure map_plot(const MapPlot &p) {
 }
 
 Figure stroke_plot(const StrokePlot &p) {
-  Figure fig;
-  fig.width_px = p.width_px;
-  fig.height_px = p.height_px;
-  fig.title = p.title;
-  fig.footnote = p.footnote;
+  Figure fig = base_figure(p);
   fig.x.label = "position along the stroke plane (" + p.length_unit + ")";
   fig.y.label = "deviation from the stroke plane (" + p.length_unit + ")";
   fig.equal_aspect = true;
