@@ -29,15 +29,27 @@ void PlotRenderer::loop() {
         return; // stopping and nothing left
       task = std::move(q.front());
       q.pop_front();
+      ++rendering_;
     }
     task(); // exceptions go to the future
     std::lock_guard lk(mu_);
-    ++rendered_;
+    --rendering_;
   }
 }
 
 std::string PlotRenderer::png(render::Figure fig, Priority priority) {
-  std::packaged_task<std::string()> task([f = std::move(fig)]() { return report::png(f); });
+  // counted before the future is ready, so a caller that has its PNG sees it counted
+  return run(
+      [this, f = std::move(fig)]() {
+        std::string bytes = report::png(f);
+        rendered_.fetch_add(1);
+        return bytes;
+      },
+      priority);
+}
+
+std::string PlotRenderer::run(std::function<std::string()> job, Priority priority) {
+  std::packaged_task<std::string()> task(std::move(job));
   auto result = task.get_future();
   {
     std::lock_guard lk(mu_);
@@ -55,9 +67,11 @@ std::string PlotRenderer::png(render::Figure fig, Priority priority) {
   return result.get();
 }
 
-std::size_t PlotRenderer::rendered() const {
+std::size_t PlotRenderer::rendered() const { return rendered_.load(); }
+
+std::size_t PlotRenderer::rendering() const {
   std::lock_guard lk(mu_);
-  return rendered_;
+  return rendering_;
 }
 
 std::size_t PlotRenderer::waiting() const {

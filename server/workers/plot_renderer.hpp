@@ -6,8 +6,10 @@
 // hold every HTTP thread: the excess is refused (RendererBusy, answered 503 Retry-After).
 #include "report/run_plots.hpp"
 
+#include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <future>
 #include <mutex>
 #include <stdexcept>
@@ -32,9 +34,13 @@ public:
   // renders on a rendering thread and waits; rethrows the renderer's SimError; a kRequest
   // beyond the waiting limit throws RendererBusy at once
   std::string png(render::Figure fig, Priority priority = Priority::kRun);
+  // any job on a rendering thread (the thread's GL context is current there), in the same
+  // queues; png() is this with report::png. Tests use it to hold a thread deterministically.
+  std::string run(std::function<std::string()> job, Priority priority);
   std::size_t rendered() const;
   std::size_t refused() const;
-  std::size_t waiting() const; // tasks queued, not yet taken by a rendering thread
+  std::size_t waiting() const;   // tasks queued, not yet taken by a rendering thread
+  std::size_t rendering() const; // tasks being drawn now
 
 private:
   void loop();
@@ -44,7 +50,8 @@ private:
   std::vector<std::thread> threads_;
   std::size_t max_waiting_requests_;
   bool stop_ = false;
-  std::size_t rendered_ = 0, refused_ = 0;
+  std::atomic<std::size_t> rendered_{0}; // successful renders
+  std::size_t refused_ = 0, rendering_ = 0;
 };
 
 struct PlotArtifact {

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <mutex>
 #include <thread>
 
@@ -64,41 +65,65 @@ TEST(PlotRenderer, RendersOnItsThreadsAndCounts) {
 TEST(PlotRenderer, ARunsPlotsGoAheadOfRequestsAndTheRequestQueueIsBounded) {
   PlotRenderer r(1, 3);
   std::mutex mu;
-  std::vector<std::string> order; // completion order
-  auto job = [&](std::string name, Priority p, int w) {
-    return std::thread([&r, &mu, &order, name, p, w] {
+  std::vector<std::string> order; // the order in which the rendering thread took the jobs
+  auto job = [&](std::string name, Priority p) {
+    return std::thread([&r, &mu, &order, name, p] {
       try {
-        r.png(figure(w, w * 2 / 3, 20000), p);
-        std::lock_guard lk(mu);
-        order.push_back(name);
+        r.run(
+            [&mu, &order, name] {
+              {
+                std::lock_guard lk(mu);
+                order.push_back(name);
+              }
+              return wb::report::png(figure(400, 260));
+            },
+            p);
       } catch (const wb::workers::RendererBusy &) {
         std::lock_guard lk(mu);
         order.push_back(name + ":busy");
       }
     });
   };
-  // a large plot occupies the only thread...
-  std::thread blocker = job("blocker", Priority::kRequest, 3000);
-  wait_until([&] { return r.waiting() == 0; }); // taken by the thread
+  // a job holds the only thread until released...
+  std::promise<void> release;
+  std::shared_future<void> released = release.get_future().share();
+  std::thread blocker([&] {
+    r.run(
+        [&mu, &order, released] {
+          {
+            std::lock_guard lk(mu);
+            order.push_back("blocker");
+          }
+          released.wait();
+          return std::string("held");
+        },
+        Priority::kRequest);
+  });
+  wait_until([&] { return r.rendering() == 1; });
+  ASSERT_EQ(r.rendering(), 1u);
   // ...while three requests fill the request queue, a fourth is refused, and a run's plot
   // queued after them is drawn before them
   std::vector<std::thread> reqs;
   for (int i = 0; i < 3; ++i) {
-    reqs.push_back(job("request" + std::to_string(i), Priority::kRequest, 400));
+    reqs.push_back(job("request" + std::to_string(i), Priority::kRequest));
     wait_until([&, i] { return r.waiting() == std::size_t(i + 1); });
   }
-  std::thread refused = job("request3", Priority::kRequest, 400);
+  std::thread refused = job("request3", Priority::kRequest);
   refused.join();
-  std::thread run = job("run", Priority::kRun, 400);
+  std::thread run = job("run", Priority::kRun);
   wait_until([&] { return r.waiting() == 4; });
-  for (auto *t : {&blocker, &run})
-    t->join();
+  ASSERT_EQ(r.waiting(), 4u);
+  release.set_value();
+  blocker.join();
+  run.join();
   for (auto &t : reqs)
     t.join();
   ASSERT_EQ(order.size(), 6u);
-  EXPECT_EQ(order[0], "request3:busy");
-  EXPECT_EQ(order[1], "blocker");
+  EXPECT_EQ(order[0], "blocker");
+  EXPECT_EQ(order[1], "request3:busy");
   EXPECT_EQ(order[2], "run") << "the run's plot waited behind requests";
+  EXPECT_EQ(order[3], "request0"); // then the requests, first come first served
+  EXPECT_EQ(order[5], "request2");
   EXPECT_EQ(r.refused(), 1u);
 }
 
