@@ -77,7 +77,7 @@ TEST(GlContext, IndependentContexts) {
 } // namespace wb::render
 
 namespace {
-long resident_kib() {
+[[maybe_unused]] long resident_kib() {
   std::ifstream f("/proc/self/status");
   std::string line;
   while (std::getline(f, line))
