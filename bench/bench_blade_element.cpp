@@ -10,6 +10,12 @@
 //   BM_RunQuasiSteady     the full study pipeline (run_quasi_steady) on preset blowfly-lehmann:
 //                         /0 as shipped (9 blades x 400 steps, time series on),
 //                         /1 at 20 blades x 200 steps with the time series off
+//   BM_HingeRun           the passive feathering hinge run to periodicity (run_spec) on preset
+//                         hawkmoth-hinge (20 blades x 200 steps, 5-6 cycles): /0 loose
+//                         coupling, /1 tight coupling, /2 hawkmoth-disturbance (periodic,
+//                         then 10 disturbed cycles). Issue 5 target: < 50 ms on one core
+//   BM_HingeRigidPeer     the rigid run of the same preset over the same number of cycles
+//                         (the hinge's in-run peer: what the passive eta costs on top)
 //   BM_NaiveBaseline      the same 20 x 200 workload with a textbook per-element Eigen
 //                         implementation (translational force only), the in-run peer
 //   BM_NaiveElementOnly   the naive element loop alone on the fixed state (peer of
@@ -266,6 +272,52 @@ void BM_RunQuasiSteady(benchmark::State &state) {
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RunQuasiSteady)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+void BM_HingeRun(benchmark::State &state) {
+  wb::Json spec{{"preset", state.range(0) == 2 ? "hawkmoth-disturbance" : "hawkmoth-hinge"}};
+  if (state.range(0) == 1)
+    spec["hinge"] = {{"coupling", "tight"}};
+  const wb::RunConfig cfg = wb::load_config(spec, ".");
+  long long elements = 0;
+  int cycles = 0;
+  const Stopwatch sw;
+  for (auto _ : state) {
+    wb::RunResult res = wb::run_spec(cfg);
+    if (res.status != wb::RunStatus::kSucceeded) {
+      state.SkipWithError(res.error.c_str());
+      break;
+    }
+    elements = res.element_evaluations;
+    cycles = res.summary["hinge_cycles_to_periodic"].get<int>();
+    benchmark::DoNotOptimize(res);
+  }
+  state.SetLabel(std::string(state.range(0) == 1 ? "tight" : "loose") + ", " +
+                 std::to_string(cycles) + " cycles to periodic" +
+                 (state.range(0) == 2 ? " + 10 disturbed" : ""));
+  set_element_counters(state, sw, elements);
+  state.counters["runs_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_HingeRun)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+void BM_HingeRigidPeer(benchmark::State &state) {
+  // the cycles the loose hinge run takes to become periodic, measured once
+  const wb::RunConfig hinge = wb::load_config({{"preset", "hawkmoth-hinge"}}, ".");
+  const int cycles = wb::run_spec(hinge).summary["hinge_cycles_to_periodic"].get<int>();
+  const wb::RunConfig cfg = wb::load_config(
+      {{"preset", "hawkmoth-hinge"}, {"hinge", nullptr}, {"simulation", {{"cycles", cycles}}}},
+      ".");
+  long long elements = 0;
+  const Stopwatch sw;
+  for (auto _ : state) {
+    wb::RunResult res = wb::run_spec(cfg);
+    elements = res.element_evaluations;
+    benchmark::DoNotOptimize(res);
+  }
+  state.SetLabel("rigid, " + std::to_string(cycles) + " cycles");
+  set_element_counters(state, sw, elements);
+}
+BENCHMARK(BM_HingeRigidPeer)->Unit(benchmark::kMillisecond);
 
 void BM_NaiveBaseline(benchmark::State &state) {
   const wb::Wing wing = bench_wing(kBlades);

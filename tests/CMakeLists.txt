@@ -3,14 +3,15 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # validation cases: a library shared by the validation test and the report generator
-add_library(wb_validation STATIC validation/cases.cpp)
+file(GLOB WB_CASE_GROUPS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/validation/*_cases.cpp)
+add_library(wb_validation STATIC validation/cases.cpp ${WB_CASE_GROUPS})
 target_link_libraries(wb_validation PUBLIC wb_study PRIVATE wb_warnings)
 target_include_directories(wb_validation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(validation_report validation/report_main.cpp)
 target_link_libraries(validation_report PRIVATE wb_validation wb_warnings)
 
-foreach(dir core model kinematics aero energetics study render report validation cli)
+foreach(dir core model kinematics aero structure fsi energetics study render report validation cli)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
   if(srcs)
     add_executable(test_${dir} ${srcs})

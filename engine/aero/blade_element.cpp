@@ -1,5 +1,6 @@
 #include "aero/blade_element.hpp"
 
+#include <cassert>
 #include <cmath>
 
 namespace wb {
@@ -36,7 +37,33 @@ BladeElementModel::BladeElementModel(const Wing &wing, AeroOptions options)
   I_local_ = wing.inertia_hinge_local_kg_m2(); // (chord, span, normal) axes
 }
 
-void BladeElementModel::evaluate(const WingState &s, WingLoads &out) {
+bool loads_finite(const WingLoads &ld) {
+  return ld.f_aero.allFinite() && ld.m_aero_hinge.allFinite() && ld.f_inertial.allFinite() &&
+         ld.m_inertial_hinge.allFinite() && std::isfinite(ld.p_aero_W) &&
+         std::isfinite(ld.p_inertial_W);
+}
+
+void rigid_wing_inertia(const WingState &s, Real mass_kg, const Vec3 &com_local_m,
+                        const Mat3 &inertia_local_kg_m2, Vec3 &force_N, Vec3 &moment_hinge_Nm) {
+  Mat3 E;
+  E.col(0) = s.e_c;
+  E.col(1) = s.e_s;
+  E.col(2) = s.e_n;
+  const Vec3 &w = s.omega, &al = s.alpha;
+  const Vec3 dcm = E * com_local_m;
+  const Vec3 acm = s.hinge_acc + al.cross(dcm) + w.cross(w.cross(dcm));
+  const Mat3 I = E * inertia_local_kg_m2 * E.transpose();
+  force_N = mass_kg * acm;
+  moment_hinge_Nm = I * al + w.cross(I * w) + mass_kg * dcm.cross(s.hinge_acc);
+}
+
+void BladeForces::resize(std::size_t blades) {
+  for (auto *v : {&trans_n, &rot_n, &added_mass_n, &magnus_n, &aero_n, &aero_c})
+    v->assign(blades, 0.0);
+}
+
+void BladeElementModel::evaluate(const WingState &s, WingLoads &out, BladeForces *per_blade) {
+  assert(!per_blade || per_blade->aero_n.size() == r_.size());
   const Real rho = opt_.air_density_kg_m3;
   const CoefficientTable &table = *table_;
   const Real hand = s.hand;
@@ -66,6 +93,7 @@ void BladeElementModel::evaluate(const WingState &s, WingLoads &out) {
   const Real omega_p = hand * w.dot(es);  // pitch rate, d(signed AoA)/dt from rotation [rad/s]
   const Real Cn = wxc.dot(en);            // normal velocity per unit chordwise offset [1/s]
   const bool q34 = opt_.three_quarter_chord_stream;
+  const bool cop_ww = opt_.center_of_pressure == AeroOptions::CenterOfPressure::kWhitneyWood2010;
 
   const bool tr = opt_.translational, am = opt_.added_mass, mg = opt_.magnus;
   const bool rot = opt_.rotational != RotationalModel::kOff;
@@ -84,7 +112,10 @@ void BladeElementModel::evaluate(const WingState &s, WingLoads &out) {
     const Real U = std::sqrt(U2);
     const Real sc = sgn(wc), sn = sgn(wn);
     Real fc_tr = 0, fn_tr = 0, fn_rot = 0, fn_am = 0, fc_am = 0, fs_am = 0, fc_mg = 0, fn_mg = 0;
+    Real x_cp = 0.25; // centre of pressure of the translational force, behind the LE / chord
     if (tr && U > 0) {
+      if (cop_ww) // Whitney & Wood 2010 eq. 2.6, alpha in [0, pi/2]
+        x_cp = 0.82 * std::atan2(std::abs(wn), std::abs(wc)) / kPi + 0.05;
       const Real awn = std::abs(wn);
       Real CL, CD;
       table.eval(awn / (awn + std::abs(wc)), CL, CD); // = C(atan2(|w_n|, |w_c|))
@@ -95,7 +126,7 @@ void BladeElementModel::evaluate(const WingState &s, WingLoads &out) {
     }
     if (rot)
       fn_rot = crot_[j] * rho * U * omega_p * c * c * dr * sc;
-    const Real dmid = (x0 - 0.5) * c, dqc = (x0 - 0.25) * c;
+    const Real dmid = (x0 - 0.5) * c, dqc = (x0 - x_cp) * c;
     if (am) {
       const Real d = (x0 - am_x) * c; // chordwise offset of the added-mass point
       const Real a_n = G0 + r * Gs + d * Gc;
@@ -112,6 +143,14 @@ void BladeElementModel::evaluate(const WingState &s, WingLoads &out) {
       const Real f = mg_k * c * c * dr * qrate * sc * sn; // times (w_n, -w_c) = U e_L
       fc_mg = f * wn;
       fn_mg = -f * wc;
+    }
+    if (per_blade) {
+      per_blade->trans_n[j] = fn_tr;
+      per_blade->rot_n[j] = fn_rot;
+      per_blade->added_mass_n[j] = fn_am;
+      per_blade->magnus_n[j] = fn_mg;
+      per_blade->aero_n[j] = fn_tr + fn_rot + fn_am + fn_mg;
+      per_blade->aero_c[j] = fc_tr + fc_am + fc_mg;
     }
     tc += fc_tr;
     tn += fn_tr;
@@ -145,15 +184,7 @@ void BladeElementModel::evaluate(const WingState &s, WingLoads &out) {
   }
 
   if (opt_.inertia && mass_ > 0) {
-    Mat3 E;
-    E.col(0) = ec;
-    E.col(1) = es;
-    E.col(2) = en;
-    const Vec3 dcm = E * com_local_;
-    const Vec3 acm = s.hinge_acc + al.cross(dcm) + w.cross(w.cross(dcm));
-    const Mat3 I = E * I_local_ * E.transpose();
-    out.f_inertial = mass_ * acm;
-    out.m_inertial_hinge = I * al + w.cross(I * w) + mass_ * dcm.cross(s.hinge_acc);
+    rigid_wing_inertia(s, mass_, com_local_, I_local_, out.f_inertial, out.m_inertial_hinge);
     out.p_inertial_W = out.m_inertial_hinge.dot(s.omega_flap);
     // stroke tangent: perpendicular to the span within the stroke plane, forward positive
     const Vec3 zs = s.R_GS.col(2);

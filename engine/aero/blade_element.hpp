@@ -8,7 +8,10 @@
 //   translational   dF = 1/2 rho U^2 c dr (C_L e_L + C_D e_D)        (Dickinson et al. 1999)
 //                   with w taken at the axis, or at the three-quarter chord (Walker 2002)
 //                   e_D = -w/U in the chord plane, e_L normal to it, towards the side the
-//                   air pushes (the pressure side), applied at the quarter chord
+//                   air pushes (the pressure side), applied at the quarter chord, or at the
+//                   angle-dependent centre of pressure x_cp/c = 0.82 alpha/pi + 0.05 behind
+//                   the leading edge (Whitney & Wood 2010, J. Fluid Mech. 660:197, eq. 2.6,
+//                   their fit to Dickinson et al. 1999 robotic-wing data)
 //   rotational      dF_n = C_rot rho U omega_p c^2 dr sgn(w_c)     (Sane & Dickinson 2002),
 //                   normal to the chord at mid chord, omega_p the pitch rate about the span
 //   added mass      dF_n = -beta rho pi/4 c^2 dr a_n(3/4 c)       (seed 002 eq. A5, Walker 2002):
@@ -57,6 +60,12 @@ struct AeroOptions {
   // weight, and they carry the axis-position effect seed 002 reports (docs/MODEL.md).
   enum class AddedMassForm { kMaterial, kNormalRate, kImpulse };
   AddedMassForm added_mass_form = AddedMassForm::kMaterial;
+  // Where the translational force acts along the chord. The quarter chord gives no pitching
+  // moment about a quarter-chord axis, so a passively feathering wing (fsi/feathering_hinge)
+  // would feel no aerodynamic restoring moment from translation; the Whitney & Wood 2010
+  // centre of pressure moves aft with the angle of attack (0.05 c at 0, 0.46 c at 90 deg).
+  enum class CenterOfPressure { kQuarterChord, kWhitneyWood2010 };
+  CenterOfPressure center_of_pressure = CenterOfPressure::kQuarterChord;
 };
 
 // Loads on one wing at one instant, global frame. Aerodynamic forces are the air's force on
@@ -76,11 +85,32 @@ struct WingLoads {
   Real aoa_rep_rad = 0;         // angle of attack of the blade at r2 (representative) [rad]
 };
 
+// Per-blade aerodynamic forces of one evaluation, root to tip, one entry per blade [N]: the
+// components normal to the wing (along e_n) and the chordwise ones (along e_c). Seed 002's
+// spanwise bending (eqs. A6-A8) needs the normal loads blade by blade.
+struct BladeForces {
+  std::vector<Real> trans_n, rot_n, added_mass_n, magnus_n; // normal components [N]
+  std::vector<Real> aero_n;                                 // their sum [N]
+  std::vector<Real> aero_c;                                 // chordwise sum [N]
+  void resize(std::size_t blades);
+};
+
+// true when every force, moment and power of `ld` is finite
+bool loads_finite(const WingLoads &ld);
+
+// Inertial load of a rigid wing about its hinge (the force and moment the root must supply to
+// move the wing's mass): F = m a_cm, M = I alpha + omega x I omega + m d_cm x a_hinge, with the
+// centre of mass d_cm and inertia I about the hinge given in (e_c, e_s, e_n) axes.
+void rigid_wing_inertia(const WingState &s, Real mass_kg, const Vec3 &com_local_m,
+                        const Mat3 &inertia_local_kg_m2, Vec3 &force_N, Vec3 &moment_hinge_Nm);
+
 class BladeElementModel {
 public:
   BladeElementModel(const Wing &wing, AeroOptions options);
-  // No allocation: all per-blade arrays are sized in the constructor.
-  void evaluate(const WingState &s, WingLoads &out);
+  // No allocation: all per-blade arrays are sized in the constructor. `per_blade`, when
+  // given, must be sized to blade_count() (BladeForces::resize) and receives each blade's
+  // forces.
+  void evaluate(const WingState &s, WingLoads &out, BladeForces *per_blade = nullptr);
   const AeroOptions &options() const { return opt_; }
   std::size_t blade_count() const { return r_.size(); }
 

@@ -160,7 +160,7 @@ int main(int argc, char **argv) {
         if (n > 0 && ::write(progress_fd, buf, static_cast<std::size_t>(std::min(n, 255))) < 0) {
         }
       };
-    const wb::RunResult res = wb::run_quasi_steady(cfg, control);
+    const wb::RunResult res = wb::run_spec(cfg, control);
     if (res.status != wb::RunStatus::kSucceeded) {
       std::cerr << "wingbeat: run "
                 << (res.status == wb::RunStatus::kCancelled ? "cancelled" : "failed") << ": "

@@ -44,16 +44,25 @@ Figure cycle_plot(const CyclePlot &p) {
   const ScaledUnit su = si_prefixed(p.unit, m);
   fig.y.label = axis_label(p.quantity, su.unit);
   fig.x.label = "time (t/T)";
-  const int cycles = std::max(1, p.cycles);
+  const std::size_t n = p.t_over_T.size();
+  const int cycles = p.periodic ? std::max(1, p.cycles) : 1;
   fig.x.min = 0;
   fig.x.max = cycles;
-  fig.zero_lines = true;
-  for (int c = 0; c < cycles; ++c)
-    for (const auto &[a, b] : p.downstroke)
-      fig.bands.push_back({c + a, c + b});
-  if (!p.downstroke.empty())
-    fig.band_label = "downstroke";
-  const std::size_t n = p.t_over_T.size();
+  fig.zero_lines = p.zero_line;
+  if (!p.periodic && n > 0) {
+    fig.x.min = p.t_over_T.front();
+    fig.x.max = p.t_over_T.back();
+    for (const auto &[a, b] : p.marks)
+      fig.bands.push_back({a, b});
+    if (!p.marks.empty())
+      fig.band_label = p.mark_label;
+  } else {
+    for (int c = 0; c < cycles; ++c)
+      for (const auto &[a, b] : p.downstroke)
+        fig.bands.push_back({c + a, c + b});
+    if (!p.downstroke.empty())
+      fig.band_label = "downstroke";
+  }
   for (std::size_t k = 0; k < p.curves.size(); ++k) {
     const Curve &cv = p.curves[k];
     Line ln;
@@ -70,7 +79,7 @@ Figure cycle_plot(const CyclePlot &p) {
         ln.x.push_back(c + p.t_over_T[i]);
         ln.y.push_back(cv.y[i] * su.factor);
       }
-    if (rows > 0) { // close the last cycle at t/T = cycles (periodic)
+    if (rows > 0 && p.periodic) { // close the last cycle at t/T = cycles (periodic)
       ln.x.push_back(cycles + p.t_over_T[0]);
       ln.y.push_back(cv.y[0] * su.factor);
     }

@@ -26,6 +26,13 @@ struct CyclePlot {
   std::vector<Curve> curves;
   std::vector<std::pair<double, double>> downstroke; // intervals of t/T within one cycle
   int cycles = 1;
+  // false: t_over_T spans several cycles of a non-periodic record (a disturbance): drawn once
+  // over its own range, not repeated or closed; `marks` are intervals of t/T shaded and
+  // labelled mark_label (the impulse) instead of the downstroke
+  bool periodic = true;
+  std::vector<std::pair<double, double>> marks;
+  std::string mark_label;
+  bool zero_line = true; // false: the y range follows the data (a ratio near 1)
   std::string footnote;
   int width_px = 1200, height_px = 800;
 };

@@ -63,6 +63,21 @@ std::string curve_label(const std::string &column) {
       {"aero_power_W", "aerodynamic"},
       {"inertial_power_W", "inertial"},
       {"total_power_W", "total (aerodynamic + inertial)"},
+      {"eta_rigid_deg", "feathering \xCE\xB7, rigid program"},
+      {"left_eta_deg", "feathering \xCE\xB7, left wing"},
+      {"eta_reference_deg", "feathering \xCE\xB7, undisturbed cycle"},
+      {"hinge_spring_torque_N_m", "spring torque (right wing)"},
+      {"hinge_aero_torque_N_m", "aerodynamic torque about the axis (right wing)"},
+      {"hinge_motor_torque_N_m", "flight motor torque (right wing)"},
+      {"cz_e", "C_z,e, one-period mean / undisturbed mean"},
+      {"force_z_reference_N", "vertical, undisturbed cycle"},
+      {"bending_root_moment_N_m", "total load"},
+      {"bending_root_moment_aero_N_m", "aerodynamic load"},
+      {"bending_root_moment_inertial_N_m", "inertial load"},
+      {"bending_tip_deflection_deg", "seed 002 eq. A11 (blade sum)"},
+      {"bending_tip_deflection_beam_deg", "beam (M / EI integrated twice)"},
+      {"bending_epe_J", "EPE, seed 002 eq. 2 (blade sum)"},
+      {"bending_strain_energy_beam_J", "strain energy of the beam"},
   };
   if (auto it = kNames.find(column); it != kNames.end())
     return it->second;
@@ -72,14 +87,67 @@ std::string curve_label(const std::string &column) {
 struct Kind {
   const char *name, *title, *quantity;
   std::array<const char *, 4> defaults;
+  const char *needs = nullptr; // the plot fits a result only with this column
 };
-constexpr std::array<Kind, 3> kCycleKinds = {{
+constexpr std::array<Kind, 10> kCycleKinds = {{
     {"kinematics", "Wing kinematics", "angle", {"phi_deg", "theta_deg", "eta_deg", "aoa_r2_deg"}},
     {"forces",
      "Aerodynamic forces",
      "force",
      {"force_z_N", "left_force_z_N", "right_force_z_N", "force_x_N"}},
     {"power", "Power", "power", {"aero_power_W", "inertial_power_W", "total_power_W", nullptr}},
+    // passive feathering hinge (seed 000 Fig. 4): eta against the rigid program
+    {"feathering",
+     "Passive feathering against the rigid program",
+     "angle",
+     {"eta_deg", "eta_rigid_deg", "eta_reference_deg", nullptr},
+     "hinge_spring_torque_N_m"},
+    {"hinge",
+     "Feathering hinge torques",
+     "torque",
+     {"hinge_spring_torque_N_m", "hinge_aero_torque_N_m", "hinge_motor_torque_N_m", nullptr},
+     "hinge_spring_torque_N_m"},
+    // impulse disturbance (seed 000 eq. 16, Fig. 15)
+    {"recovery",
+     "Vertical force after the impulse, C_z,e (seed 000 eq. 16)",
+     "C_z,e",
+     {"cz_e", nullptr, nullptr, nullptr},
+     "cz_e"},
+    {"disturbed_force",
+     "Vertical force, disturbed and undisturbed",
+     "force",
+     {"force_z_N", "force_z_reference_N", nullptr, nullptr},
+     "force_z_reference_N"},
+    // spanwise bending (seed 002 Figs. 4-5), right wing
+    {"bending_moment",
+     "Bending moment at the wing root (right wing)",
+     "moment",
+     {"bending_root_moment_N_m", "bending_root_moment_aero_N_m", "bending_root_moment_inertial_N_m",
+      nullptr},
+     "bending_root_moment_N_m"},
+    {"tip_deflection",
+     "Wing-tip deflection (right wing)",
+     "angle",
+     {"bending_tip_deflection_deg", "bending_tip_deflection_beam_deg", nullptr, nullptr},
+     "bending_tip_deflection_deg"},
+    {"elastic_energy",
+     "Elastic potential energy over the cycle (right wing)",
+     "energy",
+     {"bending_epe_J", "bending_strain_energy_beam_J", nullptr, nullptr},
+     "bending_epe_J"},
+}};
+
+// spanwise profiles of a bending analysis (seed 002 Figs. 6-7): one line per time bin
+struct ProfileKind {
+  const char *name, *title, *quantity, *column, *x_column;
+};
+constexpr std::array<ProfileKind, 3> kProfileKinds = {{
+    {"spanwise_moment", "Local bending moment along the span, by time bin (seed 002 Fig. 6)",
+     "moment", "moment_N_m", "station_m"},
+    {"spanwise_epe", "Elastic potential energy along the span, by time bin (seed 002 Fig. 7)",
+     "energy", "epe_J", "r_m"},
+    {"spanwise_load", "Normal load along the span, by time bin", "force", "normal_aero_force_N",
+     "r_m"},
 }};
 
 std::vector<std::string> present(const std::map<std::string, Column> &cols, const Kind &k) {
@@ -174,7 +242,31 @@ Figure cycle_figure(const Json &result, const Kind &kind, const PlotOptions &opt
     tau[i] = (t[i] - t0) * f;
 
   render::CyclePlot p;
+  // a record of several cycles (a disturbance) is not periodic: drawn once, over its span
+  const double span = tau.empty() ? 0 : tau.back() + (tau.size() > 1 ? tau[1] - tau[0] : 0);
+  if (span > 1.0 + 1e-6) {
+    p.periodic = false;
+    if (opt.cycles != 1)
+      bad("/cycles", "this time series covers " + plain(span) +
+                         " cycles of a non-periodic record; cycles must be 1");
+    const auto fp = cols.find("disturbance_force_N");
+    if (fp != cols.end()) {
+      const std::vector<double> f_p = numbers(*fp->second.values);
+      for (std::size_t i = 0; i < f_p.size() && i < tau.size(); ++i)
+        if (f_p[i] > 0 && (i == 0 || !(f_p[i - 1] > 0))) {
+          std::size_t j = i;
+          while (j + 1 < f_p.size() && f_p[j + 1] > 0)
+            ++j;
+          p.marks.emplace_back(tau[i], j + 1 < tau.size() ? tau[j + 1] : tau[j]);
+        }
+      p.mark_label = "impulse";
+    } else if (const auto phi = cols.find("phi_deg"); phi != cols.end()) {
+      p.marks = downstroke_of(tau, numbers(*phi->second.values));
+      p.mark_label = "downstroke";
+    }
+  }
   p.title = kind.title;
+  p.zero_line = std::string(kind.name) != "recovery";
   if (!opt.quantities.empty()) // the plot's own curves are replaced: its title would mislead
     p.title = "Time series";
   p.quantity = opt.quantities.empty() ? kind.quantity : "value";
@@ -224,7 +316,16 @@ Figure stroke_figure(const Json &result, const PlotOptions &opt) {
   p.width_px = opt.width_px;
   p.height_px = opt.height_px;
   p.footnote = footnote_of(result, opt);
-  const std::size_t n = std::min({phi.size(), theta.size(), eta.size()});
+  std::size_t n = std::min({phi.size(), theta.size(), eta.size()});
+  // a record of several cycles (a disturbance): the diagram draws its first cycle
+  const double f = number_at(result, "/spec/kinematics/frequency_hz", 0);
+  if (const auto tc = cols.find("t_s"); tc != cols.end() && f > 0) {
+    const std::vector<double> t = numbers(*tc->second.values);
+    std::size_t m = 0;
+    while (m < t.size() && (t[m] - t.front()) * f < 1.0 - 1e-9)
+      ++m;
+    n = std::min(n, std::max<std::size_t>(m, 2));
+  }
   for (std::size_t i = 0; i < n; ++i) {
     p.tip_x.push_back(R_mm * phi[i] * M_PI / 180);
     p.tip_y.push_back(R_mm * theta[i] * M_PI / 180);
@@ -251,6 +352,54 @@ Figure stroke_figure(const Json &result, const PlotOptions &opt) {
     p.chord_downstroke.push_back(down);
   }
   return render::stroke_plot(p);
+}
+
+const Json *profile_table(const Json &result) {
+  const Json *t = find_pointer(result, "/tables/spanwise_profiles/columns");
+  return t && t->is_object() ? t : nullptr;
+}
+
+Figure profile_figure(const Json &result, const ProfileKind &k, const PlotOptions &opt) {
+  if (!opt.quantities.empty())
+    bad("/quantities", std::string("the ") + k.name + " plot draws " + k.column +
+                           " by time bin; it takes no quantities");
+  if (opt.cycles != 1)
+    bad("/cycles", std::string("the ") + k.name + " plot shows one cycle's bins; cycles must be 1");
+  const Json *cols = profile_table(result);
+  if (!cols)
+    bad("/tables/spanwise_profiles", "the result has no spanwise profiles (no /bending)");
+  auto col = [&](const char *name) {
+    if (!cols->contains(name) || !(*cols)[name].contains("values"))
+      bad(std::string("/tables/spanwise_profiles/columns/") + name, "missing column");
+    return numbers((*cols)[name]["values"]);
+  };
+  const std::vector<double> bin = col("bin"), start = col("bin_start_cycle"), x = col(k.x_column),
+                            y = col(k.column);
+  const std::string unit = (*cols)[k.column].value("unit", "");
+  render::SweepPlot p;
+  p.title = k.title;
+  p.quantity = k.quantity;
+  p.unit = unit;
+  p.x_label =
+      std::string(std::string(k.x_column) == "r_m" ? "blade centre r" : "blade edge r") + " (mm)";
+  p.width_px = opt.width_px;
+  p.height_px = opt.height_px;
+  p.footnote = footnote_of(result, opt);
+  const std::size_t n = std::min({bin.size(), start.size(), x.size(), y.size()});
+  const double bins =
+      n ? *std::max_element(bin.begin(), bin.begin() + static_cast<long>(n)) + 1 : 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t b = static_cast<std::size_t>(bin[i]);
+    if (b >= p.groups.size()) {
+      p.groups.resize(b + 1);
+    }
+    render::SweepGroup &g = p.groups[b];
+    if (g.label.empty())
+      g.label = "t/T " + plain(start[i]) + "\xE2\x80\x93" + plain(start[i] + 1.0 / bins);
+    g.x.push_back(1e3 * x[i]);
+    g.y.push_back(y[i]);
+  }
+  return render::sweep_plot(p);
 }
 
 } // namespace
@@ -322,12 +471,18 @@ std::vector<PlotInfo> run_plot_catalog(const Json &result) {
   if (cols.empty() || !cols.count("t_s"))
     return out;
   for (const Kind &k : kCycleKinds) {
+    if (k.needs && !cols.count(k.needs))
+      continue;
     auto qs = present(cols, k);
     if (!qs.empty())
       out.push_back({k.name, k.title, std::move(qs)});
   }
   if (cols.count("phi_deg") && cols.count("theta_deg") && cols.count("eta_deg"))
     out.push_back({"stroke", "Stroke diagram", {"phi_deg", "theta_deg", "eta_deg"}});
+  if (const Json *t = profile_table(result))
+    for (const ProfileKind &k : kProfileKinds)
+      if (t->contains(k.column))
+        out.push_back({k.name, k.title, {k.column}});
   return out;
 }
 
@@ -345,7 +500,12 @@ Figure run_figure(const Json &result, const std::string &name, const PlotOptions
       bad("/cycles", "the stroke diagram shows one (periodic) cycle; cycles must be 1");
     return stroke_figure(result, opt);
   }
-  bad("/name", "no plot named '" + name + "' (kinematics, forces, power, stroke)");
+  for (const ProfileKind &k : kProfileKinds)
+    if (name == k.name)
+      return profile_figure(result, k, opt);
+  bad("/name", "no plot named '" + name +
+                   "' (kinematics, forces, power, stroke, and for hinge runs feathering, hinge, "
+                   "recovery, disturbed_force)");
 }
 
 Figure sweep_figure(const Json &sweep, const Json &table, const SweepPlotOptions &opt) {

@@ -23,7 +23,9 @@ Json result_document(const RunConfig &cfg, const RunResult &res) {
   doc["kind"] = "wingbeat.result";
   doc["metadata"] = {{"engine", "wingbeat"},
                      {"engine_version", kEngineVersion},
-                     {"model", "quasi-steady blade element"},
+                     {"model", cfg.hinge.enabled
+                                   ? "quasi-steady blade element, passive feathering hinge"
+                                   : "quasi-steady blade element"},
                      {"spec_hash", spec_hash(cfg.spec)},
                      {"spec_hash_algorithm", "fnv1a64"},
                      {"wall_time_s", res.wall_time_s},
@@ -44,9 +46,16 @@ Json result_document(const RunConfig &cfg, const RunResult &res) {
     doc["time_series"] = {
         {"rows", res.series.rows()},
         {"columns", cols},
-        {"note", "last simulated cycle; forces are the air's force on both wings, global frame (x "
-                 "forward, y left, z up) unless the name says body or stroke; moments about the "
-                 "body centre of mass, pitch nose up positive"}};
+        {"note", (res.series_note.empty() ? std::string("last simulated cycle") : res.series_note) +
+                     "; forces are the air's force on both wings, global frame (x forward, y "
+                     "left, z up) unless the name says body or stroke; moments about the body "
+                     "centre of mass, pitch nose up positive"}};
+  }
+  for (const auto &[name, table] : res.tables) {
+    Json cols = Json::object();
+    for (std::size_t i = 0; i < table.names.size(); ++i)
+      cols[table.names[i]] = {{"unit", table.units[i]}, {"values", table.columns[i]}};
+    doc["tables"][name] = {{"rows", table.rows()}, {"columns", cols}};
   }
   return doc;
 }

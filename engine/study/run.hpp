@@ -5,6 +5,7 @@
 #include "study/spec.hpp"
 #include <atomic>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -29,13 +30,31 @@ struct TimeSeries {
 
 struct RunResult {
   RunStatus status = RunStatus::kSucceeded;
-  std::string error; // reason when failed or cancelled
-  Json summary;      // cycle-averaged values, SI, unit in every key
-  TimeSeries series; // last cycle
+  std::string error;       // reason when failed or cancelled
+  Json summary;            // cycle-averaged values, SI, unit in every key
+  TimeSeries series;       // last cycle (or what series_note says)
+  std::string series_note; // what the rows of `series` are, when not the last cycle
+  // further tables by name (the spanwise profiles of a bending analysis), same layout
+  std::map<std::string, TimeSeries> tables;
   double wall_time_s = 0;
   long long element_evaluations = 0; // blade-element evaluations (both wings, all steps)
 };
 
+// Blade-element evaluations a run may take (both wings, every step): `pass` is one pass over
+// the cycles (the size a server limits), `total` the worst case with every repetition (the
+// induced-velocity closure, the hinge's iterations and its cycles until periodic).
+struct WorkEstimate {
+  double pass = 0;
+  double total = 0;
+};
+WorkEstimate estimate_work(const RunConfig &cfg);
+
+// The rigid quasi-steady run: prescribed kinematics, sim.cycles cycles.
 RunResult run_quasi_steady(const RunConfig &cfg, const RunControl &control = {});
+
+// Any run spec: picks the pipeline the spec asks for (a passive feathering hinge, an impulse
+// disturbance, a bending analysis, or the rigid run) and runs it. The service and the command line
+// call this.
+RunResult run_spec(const RunConfig &cfg, const RunControl &control = {});
 
 } // namespace wb

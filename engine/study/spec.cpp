@@ -2,6 +2,8 @@
 
 #include "study/embedded.hpp"
 
+#include "energetics/power.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <memory>
@@ -55,7 +57,72 @@ const valijson::Schema &compiled_result_schema() {
   return *schema;
 }
 
-std::vector<Problem> problems_against(const valijson::Schema &schema, const Json &doc) {
+// The allowed values of the enum at a document pointer, found by walking the schema document
+// (properties, items, additionalProperties, $ref into #/definitions, oneOf/anyOf branches);
+// empty when the schema has no enum there.
+void collect_enum(const Json &root, const Json &node, std::vector<std::string> &out, int depth) {
+  if (depth > 8 || !node.is_object())
+    return;
+  if (node.contains("$ref") && node["$ref"].is_string()) {
+    const std::string ref = node["$ref"].get<std::string>();
+    if (ref.rfind("#", 0) == 0 && root.contains(Json::json_pointer(ref.substr(1))))
+      collect_enum(root, root.at(Json::json_pointer(ref.substr(1))), out, depth + 1);
+  }
+  if (node.contains("enum"))
+    for (const Json &v : node["enum"])
+      out.push_back(v.is_string() ? v.get<std::string>() : v.dump());
+  for (const char *k : {"oneOf", "anyOf"})
+    if (node.contains(k))
+      for (const Json &b : node[k])
+        collect_enum(root, b, out, depth + 1);
+}
+
+const Json *schema_at(const Json &root, const Json *node, const std::string &token, int depth = 0) {
+  if (depth > 8 || !node || !node->is_object())
+    return nullptr;
+  if (node->contains("$ref") && (*node)["$ref"].is_string()) {
+    const std::string ref = (*node)["$ref"].get<std::string>();
+    if (ref.rfind("#", 0) == 0 && root.contains(Json::json_pointer(ref.substr(1))))
+      return schema_at(root, &root.at(Json::json_pointer(ref.substr(1))), token, depth + 1);
+  }
+  if (node->contains("properties") && (*node)["properties"].contains(token))
+    return &(*node)["properties"][token];
+  if (node->contains("items") && (*node)["items"].is_object())
+    return &(*node)["items"];
+  if (node->contains("additionalProperties") && (*node)["additionalProperties"].is_object())
+    return &(*node)["additionalProperties"];
+  return nullptr;
+}
+
+std::string enum_message(const Json &schema_doc, const std::string &pointer) {
+  const Json *node = &schema_doc;
+  std::size_t pos = 1;
+  while (node && pos <= pointer.size() && !pointer.empty()) {
+    const std::size_t next = pointer.find('/', pos);
+    std::string tok =
+        pointer.substr(pos, next == std::string::npos ? std::string::npos : next - pos);
+    for (std::size_t i; (i = tok.find("~1")) != std::string::npos;)
+      tok.replace(i, 2, "/");
+    for (std::size_t i; (i = tok.find("~0")) != std::string::npos;)
+      tok.replace(i, 2, "~");
+    node = schema_at(schema_doc, node, tok);
+    if (next == std::string::npos)
+      break;
+    pos = next + 1;
+  }
+  std::vector<std::string> values;
+  if (node)
+    collect_enum(schema_doc, *node, values, 0);
+  if (values.empty())
+    return "is not one of the values the schema allows";
+  std::string m = "must be one of";
+  for (std::size_t i = 0; i < values.size(); ++i)
+    m += (i ? ", " : " ") + values[i];
+  return m;
+}
+
+std::vector<Problem> problems_against(const valijson::Schema &schema, const Json &doc,
+                                      const Json *schema_doc = nullptr) {
   valijson::Validator validator;
   valijson::ValidationResults results;
   valijson::adapters::NlohmannJsonAdapter adapter(doc);
@@ -69,11 +136,13 @@ std::vector<Problem> problems_against(const valijson::Schema &schema, const Json
     // valijson reports a failed if/then both for the branch and for the enclosing allOf:
     // keep the most specific messages
     if (err.description.find("Failed to validate against") != std::string::npos ||
-        err.description.find("Failed to validate item") != std::string::npos ||
-        err.description.find("Failed to match") != std::string::npos)
+        err.description.find("Failed to validate item") != std::string::npos)
       continue;
-    if (seen.insert(ptr + "|" + err.description).second)
-      out.push_back({ptr, err.description});
+    std::string what = err.description;
+    if (what.find("enum values") != std::string::npos)
+      what = schema_doc ? enum_message(*schema_doc, ptr) : "is not one of the allowed values";
+    if (seen.insert(ptr + "|" + what).second)
+      out.push_back({ptr, what});
   }
   if (out.empty())
     out.push_back({"", "document does not match its schema"});
@@ -476,7 +545,8 @@ const std::string &run_spec_schema_text() { return embedded_schema("run_spec"); 
 const std::string &result_schema_text() { return embedded_schema("result"); }
 
 std::vector<Problem> schema_problems(const Json &doc) {
-  return problems_against(compiled_schema(), doc);
+  static const Json schema_doc = Json::parse(run_spec_schema_text());
+  return problems_against(compiled_schema(), doc, &schema_doc);
 }
 
 std::vector<Problem> result_schema_problems(const Json &doc) {
@@ -510,6 +580,163 @@ Json resolve_spec(const Json &spec, const std::vector<std::string> &sets) {
   if (!problems.empty())
     throw SimError(ErrorKind::kInvalidInput, problems);
   return out;
+}
+
+// /hinge (seed 000 §II C): the feathering angle follows a torsional spring
+void read_hinge(Reader &rd, RunConfig &cfg) {
+  const std::string h = "/hinge";
+  HingeConfig &hc = cfg.hinge;
+  if (!rd.has(h))
+    return;
+  const std::string model = rd.str_or(h + "/model", "torsional_spring");
+  hc.enabled = model == "torsional_spring";
+  if (!hc.enabled)
+    return;
+  hc.stiffness_from_fit = !rd.has(h + "/stiffness_N_m_per_rad");
+  hc.stiffness_base_Nm_per_rad = hc.stiffness_from_fit
+                                     ? combes_daniel_k_eta_Nm(cfg.insect.wing.mean_chord_m())
+                                     : rd.num(h + "/stiffness_N_m_per_rad");
+  hc.stiffness_factor = rd.num_or(h + "/stiffness_factor", 1.0);
+  if (!(hc.stiffness_base_Nm_per_rad > 0))
+    rd.fail(h + "/stiffness_N_m_per_rad", "the hinge stiffness must be positive");
+  if (!(hc.stiffness_factor > 0))
+    rd.fail(h + "/stiffness_factor", "must be positive");
+  HingeOptions &o = hc.options;
+  o.stiffness_Nm_per_rad = hc.stiffness_factor * hc.stiffness_base_Nm_per_rad;
+  o.damping_Nms_per_rad = rd.num_or(h + "/damping_N_m_s_per_rad", 0.0);
+  if (o.damping_Nms_per_rad < 0)
+    rd.fail(h + "/damping_N_m_s_per_rad", "must not be negative");
+  // the rest angle is read in the spec's angle convention, like the eta program
+  const AffineMap eta_map = convention_map(cfg.convention).eta;
+  o.rest_angle_rad =
+      eta_map.apply(deg(rd.num_or(h + "/rest_angle_deg", eta_map.invert(kPi / 2) * kRadToDeg)));
+  o.coupling = rd.str_or(h + "/coupling", "loose") == "tight" ? HingeOptions::Coupling::kTight
+                                                              : HingeOptions::Coupling::kLoose;
+  o.gravity = rd.bool_or(h + "/gravity", true);
+  auto integer = [&](const std::string &ptr, int def, int lo, int hi) {
+    if (!rd.has(ptr))
+      return def;
+    const double v = rd.num(ptr);
+    if (!(v >= lo && v <= hi) || v != std::floor(v)) {
+      rd.fail(ptr, "must be an integer in [" + fmt(lo) + ", " + fmt(hi) + "]");
+      return def;
+    }
+    return static_cast<int>(v);
+  };
+  hc.min_cycles = integer(h + "/min_cycles", 5, 2, kMaxCycles);
+  hc.max_cycles = integer(h + "/max_cycles", 60, 2, kMaxCycles);
+  if (hc.max_cycles < hc.min_cycles)
+    rd.fail(h + "/max_cycles",
+            "must be at least min_cycles (" + std::to_string(hc.min_cycles) + ")");
+  hc.periodic_tolerance_rad = deg(rd.num_or(h + "/periodic_tolerance_deg", 0.01));
+  if (!(hc.periodic_tolerance_rad > 0))
+    rd.fail(h + "/periodic_tolerance_deg", "must be positive");
+}
+
+// /disturbance (seed 000 eqs. 12-16); needs the hinge: with a prescribed feathering angle a
+// force on the wing changes nothing
+void read_disturbance(Reader &rd, RunConfig &cfg) {
+  const std::string d = "/disturbance";
+  if (!rd.has(d))
+    return;
+  DisturbanceConfig &dc = cfg.disturbance;
+  dc.enabled = true;
+  if (!cfg.hinge.enabled)
+    rd.fail(d, "an impulse disturbance needs a passive hinge (/hinge/model = "
+               "\"torsional_spring\"): with a prescribed feathering angle it changes nothing");
+  const Json *dir = rd.get(d + "/direction");
+  if (dir && dir->is_string()) {
+    const std::string s = dir->get<std::string>();
+    if (s == "down")
+      dc.direction = Vec3(0, 0, -1);
+    else if (s == "up")
+      dc.direction = Vec3(0, 0, 1);
+    else if (s == "forward")
+      dc.direction = Vec3(1, 0, 0);
+    else if (s == "backward")
+      dc.direction = Vec3(-1, 0, 0);
+    else
+      rd.fail(d + "/direction", "must be down, up, forward, backward or a vector");
+  } else if (dir) {
+    const Vec3 v = rd.vec3_or(d + "/direction", dc.direction);
+    if (!(v.norm() > 0))
+      rd.fail(d + "/direction", "must not be the zero vector");
+    else
+      dc.direction = v.normalized();
+  }
+  dc.magnitude_wing_weights = rd.num_or(d + "/magnitude_wing_weights", 150);
+  if (!(dc.magnitude_wing_weights >= 0) || dc.magnitude_wing_weights > 1e6)
+    rd.fail(d + "/magnitude_wing_weights", "must be in [0, 1e6]");
+  const Real sc = rd.num_or(d + "/start_cycle", 3);
+  if (!(sc >= 1 && sc <= 100) || sc != std::floor(sc))
+    rd.fail(d + "/start_cycle", "must be an integer in [1, 100]");
+  else
+    dc.start_cycle = static_cast<int>(sc);
+  dc.start_phase_cycle = rd.num_or(d + "/start_phase_cycle", 0.25);
+  if (!(dc.start_phase_cycle >= 0 && dc.start_phase_cycle < 1))
+    rd.fail(d + "/start_phase_cycle", "must be in [0, 1) (0.25 = mid-downstroke)");
+  dc.duration_cycle = rd.num_or(d + "/duration_cycle", 0.1);
+  if (!(dc.duration_cycle > 0 && dc.duration_cycle <= 10))
+    rd.fail(d + "/duration_cycle", "must be in (0, 10] cycles");
+  const Real nc = rd.num_or(d + "/cycles", 10);
+  if (!(nc >= 1 && nc <= kMaxCycles) || nc != std::floor(nc))
+    rd.fail(d + "/cycles", "must be an integer in [1, " + std::to_string(kMaxCycles) + "]");
+  else
+    dc.cycles = static_cast<int>(nc);
+  if ((dc.start_cycle - 1) + dc.start_phase_cycle + dc.duration_cycle + 1 > dc.cycles)
+    rd.fail(d + "/cycles", "must leave at least one cycle after the impulse ends (start_cycle " +
+                               std::to_string(dc.start_cycle) + ")");
+  dc.recovery_tolerance = rd.num_or(d + "/recovery_tolerance", 0.01);
+  if (!(dc.recovery_tolerance > 0 && dc.recovery_tolerance < 1))
+    rd.fail(d + "/recovery_tolerance", "must be in (0, 1)");
+}
+
+// /bending (seed 002): the stiffness distribution and the analysis options
+void read_bending(Reader &rd, RunConfig &cfg) {
+  const std::string b = "/bending";
+  if (!rd.has(b))
+    return;
+  BendingConfig &bc = cfg.bending;
+  bc.enabled = true;
+  if (cfg.hinge.enabled)
+    rd.fail(b, "the bending analysis takes the prescribed (rigid) feathering; it does not "
+               "combine with /hinge");
+  BendingOptions &o = bc.options;
+  o.steps_per_cycle = cfg.sim.steps_per_cycle;
+  const std::string st = b + "/stiffness";
+  const std::string type = rd.str_or(st + "/type", "calliphora_seed002");
+  if (type == "logistic") {
+    const Real root = rd.num(st + "/root_EI_N_m2"), slope = rd.num(st + "/slope_per_mm"),
+               mid = rd.num(st + "/midpoint_mm");
+    o.stiffness = SpanwiseStiffness::logistic(root, slope, mid);
+  } else if (type == "table") {
+    o.stiffness = SpanwiseStiffness::table(rd.nums(st + "/r_m"), rd.nums(st + "/EI_N_m2"));
+  } else if (type != "calliphora_seed002") {
+    rd.fail(st + "/type", "must be calliphora_seed002, logistic or table");
+  }
+  if (rd.has(b + "/thickness_m"))
+    o.thickness_m = rd.nums(b + "/thickness_m");
+  o.elastic_efficiency = rd.num_or(b + "/elastic_efficiency", 0.8);
+  o.magnus_in_load = rd.bool_or(b + "/magnus_in_load", false);
+  o.profile_bins = static_cast<int>(rd.num_or(b + "/profile_bins", 10));
+  o.reversal_window_cycle = rd.num_or(b + "/reversal_window_cycle", 0.1);
+  if (rd.problems.empty())
+    for (const Problem &p : bending_problems(cfg.insect.wing, cfg.frequency_hz, o)) {
+      // pointers relative to the options: the wing's into /insect, the frequency's into
+      // /kinematics, the stiffness's with the spec's key names, the rest into /bending
+      std::string ptr = p.pointer;
+      for (const auto &[from, to] :
+           {std::pair<std::string, std::string>{"ei_root_Nm2", "root_EI_N_m2"},
+            {"ei_Nm2", "EI_N_m2"}})
+        if (const auto i = ptr.find(from); i != std::string::npos)
+          ptr.replace(i, from.size(), to);
+      if (ptr.rfind("/wing", 0) == 0)
+        rd.fail("/insect" + ptr, p.message);
+      else if (ptr == "/frequency_hz")
+        rd.fail("/kinematics/frequency_hz", p.message);
+      else
+        rd.fail(b + ptr, p.message);
+    }
 }
 
 RunConfig build_config(const Json &resolved, const std::filesystem::path &base_dir) {
@@ -608,6 +835,21 @@ RunConfig build_config(const Json &resolved, const std::filesystem::path &base_d
                                  : AeroOptions::AddedMassForm::kMaterial;
   cfg.aero.three_quarter_chord_stream =
       rd.str_or(a + "/stream_point", "axis") == "three_quarter_chord";
+  cfg.aero.center_of_pressure =
+      rd.str_or(a + "/center_of_pressure", "quarter_chord") == "whitney_wood2010"
+          ? AeroOptions::CenterOfPressure::kWhitneyWood2010
+          : AeroOptions::CenterOfPressure::kQuarterChord;
+
+  read_hinge(rd, cfg);
+  read_disturbance(rd, cfg);
+  read_bending(rd, cfg);
+  if (cfg.hinge.enabled) {
+    const int cycles =
+        cfg.hinge.max_cycles + (cfg.disturbance.enabled ? cfg.disturbance.cycles : 0);
+    if (static_cast<double>(cfg.sim.blades) * cfg.sim.steps_per_cycle * cycles > kMaxWork)
+      rd.fail("/hinge/max_cycles", "blades x steps_per_cycle x (max_cycles + disturbance cycles) "
+                                   "exceeds the limit of 2e8 element evaluations per wing");
+  }
 
   if (!rd.problems.empty())
     throw SimError(ErrorKind::kInvalidInput, rd.problems);

@@ -5,9 +5,11 @@
 // span, masses, limits), every problem reported with its JSON pointer.
 #include "aero/blade_element.hpp"
 #include "core/error.hpp"
+#include "fsi/feathering_hinge.hpp"
 #include "kinematics/conventions.hpp"
 #include "kinematics/wing_motion.hpp"
 #include "model/wing.hpp"
+#include "structure/bending_analysis.hpp"
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -32,6 +34,38 @@ struct SimulationOptions {
   bool plots = true; // the service renders the standard plots (output.plots)
 };
 
+// /hinge: passive feathering on a torsional hinge (seed 000 §II C, fsi/feathering_hinge.hpp)
+struct HingeConfig {
+  bool enabled = false;               // model "torsional_spring"; "rigid" keeps eta prescribed
+  HingeOptions options;               // stiffness = factor x base, rest angle, coupling
+  Real stiffness_base_Nm_per_rad = 0; // k0: given, or the Combes-Daniel fit of the mean chord
+  bool stiffness_from_fit = true;     // k0 from seed 000 §II C (Combes & Daniel 2003)
+  Real stiffness_factor = 1;          // k / k0 (the stiffness sweep of seed 000 Figs. 13-14)
+  int min_cycles = 5;                 // seed 000: "at least five stroke cycles"
+  int max_cycles = 60;
+  Real periodic_tolerance_rad = 0.01 * kDegToRad; // cycle-to-cycle max change of eta
+};
+
+// /disturbance: a force impulse on each wing's centre of mass (seed 000 eqs. 12-16), body
+// locked, started once the hinge motion is periodic
+struct DisturbanceConfig {
+  bool enabled = false;
+  Vec3 direction = Vec3(0, 0, -1);   // unit vector, global frame (default: along gravity)
+  Real magnitude_wing_weights = 150; // |F_p| / (m_w g), seed 000 eq. 13
+  int start_cycle = 3;               // counted from 1 after periodicity is reached
+  Real start_phase_cycle = 0.25;     // within that cycle: 0.25 = mid-downstroke
+  Real duration_cycle = 0.1;         // 0.1 T
+  int cycles = 10;                   // simulated after periodicity, the impulse included
+  Real recovery_tolerance = 0.01;    // |C_z,e - 1| that counts as recovered
+};
+
+// /bending: spanwise bending and elastic energy of the rigid wing (seed 002, eqs. 1-3, A1-A14;
+// structure/bending_analysis.hpp), after the quasi-steady run of the same spec
+struct BendingConfig {
+  bool enabled = false;
+  BendingOptions options; // steps_per_cycle follows /simulation/steps_per_cycle
+};
+
 struct RunConfig {
   Json spec;         // the resolved spec (preset merged with the overrides)
   Insect insect;     // morphology with the blades actually used
@@ -43,6 +77,9 @@ struct RunConfig {
   Real air_viscosity_m2_s = kAirViscosity_m2_s;
   AngleConvention convention = AngleConvention::kWingbeat;
   SimulationOptions sim;
+  HingeConfig hinge;
+  DisturbanceConfig disturbance;
+  BendingConfig bending;
 };
 
 // id -> preset document (embedded at build time from engine/study/presets/*.json)

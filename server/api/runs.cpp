@@ -68,19 +68,19 @@ Api::Prepared Api::prepare_run(const json &spec, const std::string &where,
   } catch (const SimError &e) {
     fail(422, "Unprocessable Content", "the run spec is not valid", prefixed(e.problems(), where));
   }
-  // blade-element evaluations of one pass (both wings, every step of every cycle): the size
-  // limit. The induced-velocity closure repeats the pass until it converges (at most
-  // kMaxInducedIterations times, bounded by the time limit), so the stored estimate that
-  // picks the executor counts every possible pass.
-  const double per_pass = 2.0 * static_cast<double>(cfg.insect.wing.blades.size()) *
-                          cfg.sim.steps_per_cycle * cfg.sim.cycles;
-  const double work = per_pass * (cfg.induced_velocity ? kMaxInducedIterations : 1);
+  // blade-element evaluations of one pass (both wings, every step of every cycle, the hinge's
+  // cycles until periodic): the size limit. The stored estimate that picks the executor
+  // counts every possible repetition (study/run.hpp estimate_work).
+  const WorkEstimate est = estimate_work(cfg);
+  const double per_pass = est.pass, work = est.total;
   if (per_pass > cfg_.max_work)
     fail(422, "Unprocessable Content", "the run is larger than this server accepts",
-         {{where + "/simulation",
+         {{where + (cfg.hinge.enabled ? "/hinge/max_cycles" : "/simulation"),
            "blades x steps_per_cycle x cycles x 2 wings = " + std::to_string(per_pass) +
-               " blade-element evaluations; this server's limit is " +
-               std::to_string(cfg_.max_work)}});
+               " blade-element evaluations" +
+               (cfg.hinge.enabled ? " (cycles: the hinge's max_cycles and the disturbed ones)"
+                                  : "") +
+               "; this server's limit is " + std::to_string(cfg_.max_work)}});
   Prepared p;
   p.run.preset = spec.contains("preset") && spec["preset"].is_string()
                      ? spec["preset"].get<std::string>()

@@ -1,4 +1,5 @@
-// /v1/sweeps: a base spec and parameters over any JSON pointer of the (resolved) spec, as a
+// /v1/sweeps: a base spec and parameters over any JSON pointer of the (resolved) spec (and
+// over /preset, which swaps the preset the base overrides), as a
 // grid (cartesian product) or zip (paired lists); every member is validated before any is
 // queued, and the sweep and its runs are inserted in one transaction. The table resource
 // answers one row per member with chosen parameters and summary outputs, filtered and
@@ -124,12 +125,16 @@ Response Api::submit_sweep(const Request &req) {
           !valid_pointer(p["path"].get<std::string>()))
         problems.push_back({at + "/path", "must be a JSON pointer into the spec, e.g. "
                                           "\"/kinematics/frequency_hz\""});
-      else if (p["path"] == "/preset" || p["path"].get<std::string>().rfind("/preset/", 0) == 0)
-        problems.push_back({at + "/path", "the preset is chosen in base, not swept"});
+      else if (p["path"].get<std::string>().rfind("/preset/", 0) == 0)
+        problems.push_back({at + "/path", "a preset is a name: sweep /preset itself"});
       else if (!seen.insert(p["path"].get<std::string>()).second)
         problems.push_back({at + "/path", "this path is already swept"});
       if (!p.is_object() || !p.contains("values") || !p["values"].is_array() || p["values"].empty())
         problems.push_back({at + "/values", "must be a non-empty array of values"});
+      else if (p.contains("path") && p["path"] == "/preset")
+        for (std::size_t j = 0; j < p["values"].size(); ++j)
+          if (!p["values"][j].is_string())
+            problems.push_back({at + "/values/" + std::to_string(j), "a preset id (string)"});
       if (p.is_object())
         for (auto it = p.begin(); it != p.end(); ++it)
           if (it.key() != "path" && it.key() != "values")
@@ -172,9 +177,17 @@ Response Api::submit_sweep(const Request &req) {
       which[i] = mode == "zip" ? m : rest % n;
       rest = mode == "zip" ? rest : rest / n;
     }
+    // /preset swaps the preset the base's overrides apply to (the six speeds of seed 000
+    // Table I are six presets); every other path is set on the resolved spec
+    json member_base = body["base"];
     for (std::size_t i = 0; i < params.size(); ++i) {
       const std::string path = params[i]["path"].get<std::string>();
       const json &v = params[i]["values"][which[i]];
+      if (path == "/preset") {
+        member_base["preset"] = v;
+        values[path] = v;
+        continue;
+      }
       if (v.is_object() || v.is_array()) {
         if (v.dump().find("\"file\"") != std::string::npos)
           fail(422, "Unprocessable Content", "a sweep value refers to files",
@@ -185,7 +198,7 @@ Response Api::submit_sweep(const Request &req) {
       values[path] = v;
     }
     try {
-      Prepared p = prepare_run(body["base"], "", sets);
+      Prepared p = prepare_run(member_base, "", sets);
       p.run.time_limit_s = time_limit;
       p.run.sweep_index = static_cast<int>(m);
       p.run.params_json = values.dump();

@@ -67,7 +67,7 @@ Outcome run_in_thread(const queue::Claim &claim, RunContext &ctx) {
     RunControl control;
     control.stop = &ctx.stop;
     control.progress = ctx.progress;
-    const RunResult res = run_quasi_steady(cfg, control);
+    const RunResult res = run_spec(cfg, control);
     if (res.status == RunStatus::kCancelled)
       return stopped();
     if (res.status == RunStatus::kFailed) {

@@ -1,4 +1,5 @@
 #include "validation/cases.hpp"
+#include "validation/case_groups.hpp"
 
 #include "aero/coefficients.hpp"
 #include "energetics/power.hpp"
@@ -13,6 +14,8 @@ namespace wb::validation {
 
 double Case::relative_error() const { return (measured - reference) / std::abs(reference); }
 bool Case::passed() const {
+  if (at_most)
+    return std::isfinite(measured) && measured <= reference;
   return std::isfinite(measured) && std::abs(relative_error()) <= tolerance;
 }
 
@@ -253,6 +256,9 @@ std::vector<Case> run_all() {
   coefficients(out);
   blowfly(out);
   blowfly_sensitivity(out);
+  hinge_cases(out);
+  bending_cases(out);
+  beam_cases(out);
   return out;
 }
 

@@ -22,7 +22,9 @@ struct Case {
   double measured = 0;
   double tolerance = 0; // relative, e.g. 0.015
   Expect expect = Expect::kPass;
-  std::string note; // why the tolerance is what it is, or why the model deviates
+  std::string note;     // why the tolerance is what it is, or why the model deviates
+  bool at_most = false; // the reference is an upper bound ("less than two wingbeats"): passes
+                        // when measured <= reference (the tolerance is unused)
   bool passed() const;
   double relative_error() const;
 };

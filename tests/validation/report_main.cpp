@@ -31,10 +31,12 @@ int main() {
       verdict += " (known deviation)";
     if (c.expect == Expect::kInformative)
       verdict += " (informative)";
-    std::snprintf(buf, sizeof buf,
-                  "| %s | %s | %.6g %s | %s | %.6g %s | %+.2f %% | %.3g %% | %s |\n", c.id.c_str(),
-                  c.what.c_str(), c.reference, c.unit.c_str(), c.source.c_str(), c.measured,
-                  c.unit.c_str(), 100 * c.relative_error(), 100 * c.tolerance, verdict.c_str());
+    char tol[32];
+    std::snprintf(tol, sizeof tol, "%.3g %%", 100 * c.tolerance);
+    std::snprintf(buf, sizeof buf, "| %s | %s | %s%.6g %s | %s | %.6g %s | %+.2f %% | %s | %s |\n",
+                  c.id.c_str(), c.what.c_str(), c.at_most ? "at most " : "", c.reference,
+                  c.unit.c_str(), c.source.c_str(), c.measured, c.unit.c_str(),
+                  100 * c.relative_error(), c.at_most ? "bound" : tol, verdict.c_str());
     std::cout << buf;
     if (c.expect == Expect::kPass)
       (ok ? pass : fail)++;

@@ -1,0 +1,12 @@
+#pragma once
+// Groups of validation cases, one file each (tests/validation/*_cases.cpp), collected by
+// run_all() in cases.cpp.
+#include "validation/cases.hpp"
+
+namespace wb::validation {
+
+void hinge_cases(std::vector<Case> &out);   // seed 000 feathering hinge (hinge_cases.cpp)
+void bending_cases(std::vector<Case> &out); // seed 002 spanwise bending (bending_cases.cpp)
+void beam_cases(std::vector<Case> &out);    // chordwise beam, seed 001 eq. A3 (beam_cases.cpp)
+
+} // namespace wb::validation
