@@ -157,6 +157,9 @@ public:
   // value is not finite (failure() says where and when; the state is then undefined).
   bool step();
   const ChordwiseStep &current() const { return current_; }
+  // the state (eta + delta) and loads of a wing the aerodynamics saw at time_s()
+  const WingState &state(Side s) const { return wing_[idx(s)].ws_aero; }
+  const WingLoads &loads(Side s) const { return wing_[idx(s)].ld; }
   // Runs one full cycle of steps; its steps are then last_cycle(). last_cycle() holds the
   // latest steps_per_cycle steps indexed by their phase in the cycle (step k at index
   // (k - 1) mod steps_per_cycle): chronological when only whole cycles are run.

@@ -71,6 +71,8 @@ std::string curve_label(const std::string &column) {
       {"hinge_motor_torque_N_m", "flight motor torque (right wing)"},
       {"cz_e", "C_z,e, one-period mean / undisturbed mean"},
       {"force_z_reference_N", "vertical, undisturbed cycle"},
+      {"passive_pitch_deg", "passive pitch \xCE\xB4 (right wing)"},
+      {"left_passive_pitch_deg", "passive pitch \xCE\xB4 (left wing)"},
       {"bending_root_moment_N_m", "total load"},
       {"bending_root_moment_aero_N_m", "aerodynamic load"},
       {"bending_root_moment_inertial_N_m", "inertial load"},
@@ -89,7 +91,7 @@ struct Kind {
   std::array<const char *, 4> defaults;
   const char *needs = nullptr; // the plot fits a result only with this column
 };
-constexpr std::array<Kind, 10> kCycleKinds = {{
+constexpr std::array<Kind, 11> kCycleKinds = {{
     {"kinematics", "Wing kinematics", "angle", {"phi_deg", "theta_deg", "eta_deg", "aoa_r2_deg"}},
     {"forces",
      "Aerodynamic forces",
@@ -101,7 +103,13 @@ constexpr std::array<Kind, 10> kCycleKinds = {{
      "Passive feathering against the rigid program",
      "angle",
      {"eta_deg", "eta_rigid_deg", "eta_reference_deg", nullptr},
-     "hinge_spring_torque_N_m"},
+     "eta_rigid_deg"},
+    // chordwise beam (seed 001 eq. A3 on the blade-element model)
+    {"passive_pitch",
+     "Passive pitch of the chordwise-flexible wing",
+     "angle",
+     {"passive_pitch_deg", "left_passive_pitch_deg", nullptr, nullptr},
+     "passive_pitch_deg"},
     {"hinge",
      "Feathering hinge torques",
      "torque",
@@ -503,9 +511,14 @@ Figure run_figure(const Json &result, const std::string &name, const PlotOptions
   for (const ProfileKind &k : kProfileKinds)
     if (name == k.name)
       return profile_figure(result, k, opt);
-  bad("/name", "no plot named '" + name +
-                   "' (kinematics, forces, power, stroke, and for hinge runs feathering, hinge, "
-                   "recovery, disturbed_force)");
+  std::string known;
+  for (const Kind &k : kCycleKinds)
+    known += std::string(known.empty() ? "" : ", ") + k.name;
+  known += ", stroke";
+  for (const ProfileKind &k : kProfileKinds)
+    known += std::string(", ") + k.name;
+  bad("/name", "no plot named '" + name + "' (" + known +
+                   "; GET /v1/runs/{id}/plots lists those that fit a run)");
 }
 
 Figure sweep_figure(const Json &sweep, const Json &table, const SweepPlotOptions &opt) {

@@ -128,6 +128,27 @@ void print_summary(const RunConfig &cfg, const RunResult &res, std::ostream &out
   line("mean tip velocity 2 Phi f R", "tip_velocity_mean_m_s", 1, "m/s");
   line("Reynolds number (u_tip c / nu)", "reynolds_number", 1, "");
   line("peak horizontal inertial force (wing)", "peak_horizontal_inertial_force_N", 1e3, "mN");
+  // passive feathering hinge (seed 000)
+  line("hinge stiffness k_eta", "hinge_stiffness_N_m_per_rad", 1, "N m/rad");
+  line("cycles until periodic", "hinge_cycles_to_periodic", 1, "");
+  line("feathering amplitude (rigid program)", "feathering_amplitude_rigid_deg", 1, "deg");
+  line("feathering amplitude (passive)", "feathering_amplitude_deg", 1, "deg");
+  line("mean feathering angle (passive)", "feathering_mean_deg", 1, "deg");
+  line("efficiency F_z / P_total", "efficiency_N_per_W", 1, "N/W");
+  line("C_z,e minimum after the impulse", "disturbance_cz_min", 1, "");
+  line("C_z,e maximum after the impulse", "disturbance_cz_max", 1, "");
+  line("recovery to within the band", "disturbance_recovery_wingbeats", 1, "wingbeats");
+  // spanwise bending (seed 002)
+  line("peak normal inertial force (wing)", "bending_peak_normal_inertial_force_N", 1e3, "mN");
+  line("root moment, downstroke acceleration", "bending_root_moment_accel_down_N_m", 1e6, "uN m");
+  line("max tip deflection, downstroke", "bending_max_tip_deflection_down_deg", 1, "deg");
+  line("max elastic energy, downstroke", "bending_max_epe_down_J", 1e6, "uJ");
+  line("deformation power", "bending_deformation_power_W", 1e6, "uW");
+  // chordwise beam (seed 001 eq. A3)
+  line("chord f / f1", "chordwise_frequency_ratio", 1, "");
+  line("cycles until periodic", "chordwise_cycles_to_periodic", 1, "");
+  line("passive pitch amplitude", "chordwise_passive_pitch_amplitude_deg", 1, "deg");
+  line("max trailing-edge deflection / chord", "chordwise_te_deflection_max_over_chord", 1, "");
 }
 
 } // namespace wb

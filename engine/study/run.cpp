@@ -1,6 +1,7 @@
 #include "study/run.hpp"
 
 #include "study/bending_run.hpp"
+#include "study/chordwise_run.hpp"
 #include "study/cycle_series.hpp"
 #include "study/hinge_run.hpp"
 
@@ -153,7 +154,9 @@ WorkEstimate estimate_work(const RunConfig &cfg) {
   const double per_cycle =
       2.0 * static_cast<double>(cfg.insect.wing.blades.size()) * cfg.sim.steps_per_cycle;
   WorkEstimate w;
-  if (cfg.hinge.enabled) {
+  if (cfg.chordwise.enabled) {
+    w.pass = w.total = per_cycle * cfg.chordwise.max_cycles;
+  } else if (cfg.hinge.enabled) {
     // cycles until periodic (at most max_cycles), the disturbed cycles, and tight coupling's
     // aerodynamic evaluations per step (about 3, at most max_iterations)
     const double cycles =
@@ -172,6 +175,8 @@ RunResult run_spec(const RunConfig &cfg, const RunControl &control) {
     return run_feathering_hinge(cfg, control);
   if (cfg.bending.enabled)
     return run_spanwise_bending(cfg, control);
+  if (cfg.chordwise.enabled)
+    return run_chordwise(cfg, control);
   return run_quasi_steady(cfg, control);
 }
 

@@ -739,6 +739,69 @@ void read_bending(Reader &rd, RunConfig &cfg) {
     }
 }
 
+// /chordwise (seed 001 eq. A3): the beam, its material and the coupling
+void read_chordwise(Reader &rd, RunConfig &cfg) {
+  const std::string c = "/chordwise";
+  if (!rd.has(c))
+    return;
+  ChordwiseConfig &cc = cfg.chordwise;
+  cc.enabled = true;
+  if (cfg.hinge.enabled || cfg.bending.enabled)
+    rd.fail(c, "the chordwise beam sets its own passive pitch; it does not combine with /hinge "
+               "or /bending");
+  ChordwiseOptions &o = cc.options;
+  o.steps_per_cycle = cfg.sim.steps_per_cycle;
+  auto positive = [&](const std::string &key, Real def, Real hi) {
+    const Real v = rd.num_or(c + "/" + key, def);
+    if (!(v > 0 && v <= hi))
+      rd.fail(c + "/" + key, "must be in (0, " + fmt(hi) + "]");
+    return v;
+  };
+  if (rd.has(c + "/youngs_modulus_Pa") && rd.has(c + "/frequency_ratio"))
+    rd.fail(c + "/frequency_ratio", "give Young's modulus or the frequency ratio f/f1, not both");
+  o.youngs_modulus_Pa = positive("youngs_modulus_Pa", o.youngs_modulus_Pa, 1e13);
+  if (rd.has(c + "/frequency_ratio"))
+    cc.frequency_ratio = positive("frequency_ratio", 1, 100);
+  o.thickness_over_chord = positive("thickness_over_chord", o.thickness_over_chord, 0.5);
+  o.wing_density_kg_m3 = positive("wing_density_kg_m3", o.wing_density_kg_m3, 1e5);
+  const Real el = rd.num_or(c + "/elements", o.elements);
+  if (!(el >= 1 && el <= 200) || el != std::floor(el))
+    rd.fail(c + "/elements", "must be an integer in [1, 200]");
+  else
+    o.elements = static_cast<int>(el);
+  o.leading_edge = rd.str_or(c + "/leading_edge", "clamped") == "hinged" ? LeadingEdge::kHinged
+                                                                         : LeadingEdge::kClamped;
+  o.hinge_stiffness = rd.num_or(c + "/hinge_stiffness", 0);
+  if (!(o.hinge_stiffness >= 0))
+    rd.fail(c + "/hinge_stiffness", "must not be negative");
+  o.load_distribution = rd.str_or(c + "/load_distribution", "centre_of_pressure") == "uniform"
+                            ? ChordLoadDistribution::kUniform
+                            : ChordLoadDistribution::kCentreOfPressure;
+  o.passive_angle = rd.str_or(c + "/passive_angle", "fitted_chord_line") == "trailing_edge"
+                        ? PassiveAngle::kTrailingEdge
+                        : PassiveAngle::kFittedChordLine;
+  o.rayleigh_mass = rd.num_or(c + "/rayleigh_mass", 0);
+  o.rayleigh_stiffness = rd.num_or(c + "/rayleigh_stiffness", 0);
+  if (!(o.rayleigh_mass >= 0))
+    rd.fail(c + "/rayleigh_mass", "must not be negative");
+  if (!(o.rayleigh_stiffness >= 0))
+    rd.fail(c + "/rayleigh_stiffness", "must not be negative");
+  const Real mn = rd.num_or(c + "/min_cycles", 3), mx = rd.num_or(c + "/max_cycles", 60);
+  if (!(mn >= 1 && mn <= kMaxCycles) || mn != std::floor(mn))
+    rd.fail(c + "/min_cycles", "must be an integer in [1, " + std::to_string(kMaxCycles) + "]");
+  else
+    cc.min_cycles = static_cast<int>(mn);
+  if (!(mx >= mn && mx <= kMaxCycles) || mx != std::floor(mx))
+    rd.fail(c + "/max_cycles",
+            "must be an integer in [min_cycles, " + std::to_string(kMaxCycles) + "]");
+  else
+    cc.max_cycles = static_cast<int>(mx);
+  cc.periodic_tolerance_rad = deg(positive("periodic_tolerance_deg", 0.01, 90));
+  if (static_cast<double>(cfg.sim.blades) * cfg.sim.steps_per_cycle * cc.max_cycles > kMaxWork)
+    rd.fail(c + "/max_cycles", "blades x steps_per_cycle x max_cycles exceeds the limit of 2e8 "
+                               "element evaluations per wing");
+}
+
 RunConfig build_config(const Json &resolved, const std::filesystem::path &base_dir) {
   Reader rd(resolved);
   RunConfig cfg;
@@ -843,6 +906,7 @@ RunConfig build_config(const Json &resolved, const std::filesystem::path &base_d
   read_hinge(rd, cfg);
   read_disturbance(rd, cfg);
   read_bending(rd, cfg);
+  read_chordwise(rd, cfg);
   if (cfg.hinge.enabled) {
     const int cycles =
         cfg.hinge.max_cycles + (cfg.disturbance.enabled ? cfg.disturbance.cycles : 0);

@@ -5,6 +5,7 @@
 // span, masses, limits), every problem reported with its JSON pointer.
 #include "aero/blade_element.hpp"
 #include "core/error.hpp"
+#include "fsi/chordwise_blade_element.hpp"
 #include "fsi/feathering_hinge.hpp"
 #include "kinematics/conventions.hpp"
 #include "kinematics/wing_motion.hpp"
@@ -66,6 +67,16 @@ struct BendingConfig {
   BendingOptions options; // steps_per_cycle follows /simulation/steps_per_cycle
 };
 
+// /chordwise: a chordwise Euler-Bernoulli beam at r2 sets a passive pitch of the wing, loosely
+// coupled to the blade-element model (seed 001 eq. A3; fsi/chordwise_blade_element.hpp)
+struct ChordwiseConfig {
+  bool enabled = false;
+  ChordwiseOptions options; // steps_per_cycle follows /simulation/steps_per_cycle
+  Real frequency_ratio = 0; // f / f1 when given instead of Young's modulus (0: not given)
+  int min_cycles = 3, max_cycles = 60;
+  Real periodic_tolerance_rad = 0.01 * kDegToRad;
+};
+
 struct RunConfig {
   Json spec;         // the resolved spec (preset merged with the overrides)
   Insect insect;     // morphology with the blades actually used
@@ -80,6 +91,7 @@ struct RunConfig {
   HingeConfig hinge;
   DisturbanceConfig disturbance;
   BendingConfig bending;
+  ChordwiseConfig chordwise;
 };
 
 // id -> preset document (embedded at build time from engine/study/presets/*.json)

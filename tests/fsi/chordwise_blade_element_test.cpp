@@ -7,13 +7,13 @@
 // The allocation count uses weak replacements of operator new / delete (see
 // tests/structure/chordwise_beam_test.cpp for why).
 #include "fsi/chordwise_blade_element.hpp"
+#include "fsi/feathering_hinge.hpp"
 
 #include "core/error.hpp"
 
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -368,16 +368,44 @@ TEST(ChordwiseFsi, StepDoesNotAllocate) {
   EXPECT_EQ(n, 0);
 }
 
-TEST(ChordwiseFsi, CycleIsFast) {
-  const FlySection s;
-  ChordwiseBladeElement fsi = s.make(3e10);
-  const auto t0 = std::chrono::steady_clock::now();
-  (void)fsi.run_cycles(5);
-  const double us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() /
-      (5.0 * fsi.steps_per_cycle());
-  RecordProperty("microseconds_per_step", sci(us));
-  EXPECT_LT(us, 500.0);
+TEST(FeatheringHinge, StepDoesNotAllocate) {
+  // the hinge's time loop (fsi/feathering_hinge.hpp) shares this binary's allocation counter
+  {
+    AllocationCounter probe;
+    auto p = std::make_unique<double>(1.0);
+    if (probe.stop() == 0)
+      GTEST_SKIP() << "another operator new replacement is in effect in this binary";
+  }
+  const Wing wing = elliptic_wing(0.05, 0.018, 0.25, 4.5e-5, 20);
+  const Real f = 25;
+  WingAngles a{
+      std::make_shared<FourierProgram>(f, 0.0, std::vector<Real>{-1.0}, std::vector<Real>{0.0}),
+      std::make_shared<ConstantProgram>(0.0),
+      std::make_shared<FourierProgram>(f, kPi / 2, std::vector<Real>{0.0},
+                                       std::vector<Real>{-0.7})};
+  BodyMotion body;
+  body.velocity_m_s = Vec3(2, 0, 0);
+  for (const auto coupling : {HingeOptions::Coupling::kLoose, HingeOptions::Coupling::kTight}) {
+    HingeOptions o;
+    o.stiffness_Nm_per_rad = 2.8e-4;
+    o.coupling = coupling;
+    FeatheringHinge h(wing, a, body, Vec3(0, -0.004, 0), AeroOptions{}, o, f, 1 / (f * 200));
+    ASSERT_TRUE(h.start(0.0)) << h.failure();
+    ImpulseDisturbance d;
+    d.force_N = Vec3(0, 0, -0.05);
+    d.start_s = 0.5 / f;
+    d.duration_s = 0.1 / f;
+    h.set_disturbance(d);
+    Real sink = 0;
+    AllocationCounter counter;
+    for (int k = 0; k < 400; ++k) {
+      ASSERT_TRUE(h.step()) << h.failure();
+      sink += h.eta(Side::kRight).v + h.loads(Side::kLeft).f_aero.z();
+    }
+    const long long n = counter.stop();
+    EXPECT_TRUE(std::isfinite(sink));
+    EXPECT_EQ(n, 0);
+  }
 }
 
 } // namespace

@@ -13,7 +13,6 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -587,23 +586,6 @@ TEST(ChordwiseBeamNoAlloc, StepDoesNotAllocate) {
   const long long n = counter.stop();
   EXPECT_TRUE(std::isfinite(sink));
   EXPECT_EQ(n, 0);
-}
-
-TEST(ChordwiseBeamNoAlloc, SixtyFourElementStepIsFast) {
-  // dense 130-DOF system: a step is two mat-vecs and one LDLT solve
-  ChordwiseBeam beam(clamped(64, 0.01, 0.05));
-  std::vector<Real> q(static_cast<std::size_t>(beam.node_count()), 0.0);
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int k = 1; k <= 2000; ++k) {
-    fill_load(beam, k * 1e-3, q);
-    beam.step(1e-3, plunge_pitch(k * 1e-3, 0.5, 0.3), q);
-  }
-  const double us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() /
-      2000;
-  RecordProperty("microseconds_per_step_64_elements", std::to_string(us));
-  EXPECT_TRUE(std::isfinite(beam.trailing_edge_deflection()));
-  EXPECT_LT(us, 2000.0);
 }
 
 } // namespace

@@ -79,6 +79,24 @@ part of that wake twice) and the stroke-reversal duration of 0.10 cycle (set fro
 peak inertia, so row 002-Fih-peak checks eq. A2 and the blade masses, not the kinematics).
 No continuous parameter was fitted to the published forces.
 
+## Flexible wings (issue 5)
+
+- **Feathering hinge, seed 000** (rows `000-hinge-*`, `000-Fig12/13/15-*`; method and tables in
+  docs/HINGE.md). The quasi-steady hinge reproduces what the paper reports qualitatively: the
+  feathering amplitude falls as the stiffness rises; the mean vertical force peaks at k0 from 0
+  to 2.9 m/s; after a downward impulse C_z,e drops into the published 82-92 % band and
+  recovers within two wingbeats at every speed. It misses 0.1 k0 at the slow speeds (the wing
+  turns over or never settles), the force peak at 3.8 and 5.0 m/s (at 3 k0), and the J shape of
+  the elastic storage over speed. The notes below say why for each; nothing was tuned to the
+  paper. The one modelling choice made with passive pitch in view is the angle-dependent
+  centre of pressure (Whitney & Wood 2010), without which the air exerts no translational
+  moment about a quarter-chord axis.
+- **Spanwise bending, seed 002** (rows `002-bend-*`; docs/BENDING.md): the paper's blade-wise
+  cantilever reading (A10-A11) on its 9 blades, with the loads of the blowfly preset.
+- **Chordwise beam, seed 001 eq. A3** (rows `001-beam-*`, `beam-*`; docs/BEAM.md): the finite
+  elements against the cantilever formulas, and seed 001 Table 1's f/f1, which its own formula
+  does not reproduce.
+
 )"
             << "## Notes\n\n";
   for (const auto &c : cases)
