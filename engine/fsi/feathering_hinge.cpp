@@ -1,6 +1,8 @@
 #include "fsi/feathering_hinge.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace wb {
@@ -49,9 +51,11 @@ Real FeatheringHinge::residual(PerWing &w, Side side, Real t, const Jet &j, bool
     w.bem->evaluate(s, w.ld);
     ++aero_evaluations_;
   }
-  const Vec3 &m_aero = with_aero ? w.ld.m_aero_hinge : w.m_aero_fixed;
   // left side: the mirrored chain turns the joint axis (wing_motion.cpp)
   const Vec3 a = s.hand * s.e_s;
+  // loose: the held moment, with its added-mass part along a at the new eta'' (header)
+  const Vec3 m_aero =
+      with_aero ? w.ld.m_aero_hinge : Vec3(w.m_aero_fixed - j_am_ * (j.d2 - w.eta_d2_fixed) * a);
   Vec3 f_in, m_in;
   rigid_wing_inertia(s, mass_kg_, com_local_m_, inertia_local_, f_in, m_in);
   Mat3 E;
@@ -81,43 +85,57 @@ bool FeatheringHinge::solve(PerWing &w, Side side, Real t, bool with_aero, const
     return Jet{prev.v + dt * prev.d1 + 0.25 * dt * dt * (prev.d2 + x),
                prev.d1 + 0.5 * dt * (prev.d2 + x), x};
   };
+  const char *wing = side == Side::kRight ? "right" : "left";
   const Real k_eff =
       0.25 * dt * dt * opt_.stiffness_Nm_per_rad + 0.5 * dt * opt_.damping_Nms_per_rad;
   Real x0 = prev.d2, r0 = residual(w, side, t, jet_of(x0), with_aero);
   int evals = 1;
-  // first secant step from the structural tangent J + k dt^2/4 + c dt/2
-  Real x1 = x0 - r0 / (w.J + k_eff);
+  const Real tangent = w.J + k_eff; // structural tangent dr/dx (the air adds to it)
+  // a sign change brackets the root: [lo, hi] with r(lo) < 0 < r(hi) (r grows with x)
+  Real lo = -std::numeric_limits<Real>::infinity(), hi = -lo;
+  auto bracket = [&](Real x, Real r) {
+    if (r < 0)
+      lo = std::max(lo, x);
+    else
+      hi = std::min(hi, x);
+  };
+  bracket(x0, r0);
+  Real x1 = x0 - r0 / tangent;
   for (;;) {
     if (!std::isfinite(x1) || !std::isfinite(r0)) {
-      failure_ = "feathering balance not finite at t = " + std::to_string(t) + " s (" +
-                 (side == Side::kRight ? "right" : "left") + " wing)";
+      failure_ =
+          "feathering balance not finite at t = " + std::to_string(t) + " s (" + wing + " wing)";
       return false;
     }
     const Real r1 = residual(w, side, t, jet_of(x1), with_aero);
     ++evals;
-    const Real dx = r1 == r0 ? 0.0 : -r1 * (x1 - x0) / (r1 - r0);
-    if (std::abs(dx) <= opt_.iteration_tolerance * (std::abs(x1) + acc_scale_) ||
-        std::abs(x1 - x0) <= opt_.iteration_tolerance * (std::abs(x1) + acc_scale_)) {
-      // x1 is the accepted iterate and the last one evaluated: state and loads belong to it
-      w.eta = jet_of(x1);
+    bracket(x1, r1);
+    const Real tol = opt_.iteration_tolerance * (std::abs(x1) + acc_scale_);
+    // accepted when the residual is small against the tangent's scale, or when the bracket
+    // has closed on a jump of the quasi-steady moment (then no smaller residual exists)
+    if (std::abs(r1) <= tol * tangent || (hi - lo) <= tol) {
+      w.eta = jet_of(x1); // x1 is the last one evaluated: state and loads belong to it
       last_iterations_ += evals;
       return true;
     }
     if (evals >= opt_.max_iterations) {
       failure_ = "feathering balance did not converge in " + std::to_string(evals) +
-                 " evaluations at t = " + std::to_string(t) + " s (" +
-                 (side == Side::kRight ? "right" : "left") + " wing, last change " +
-                 std::to_string(dx) + " rad/s^2)";
+                 " evaluations at t = " + std::to_string(t) + " s (" + wing + " wing, residual " +
+                 std::to_string(r1) + " N m)";
       return false;
     }
+    Real x2 = r1 == r0 ? x1 - r1 / tangent : x1 - r1 * (x1 - x0) / (r1 - r0);
+    if (std::isfinite(lo) && std::isfinite(hi) && !(x2 > lo && x2 < hi))
+      x2 = 0.5 * (lo + hi); // the secant left the bracket: bisect
     x0 = x1;
     r0 = r1;
-    x1 += dx;
+    x1 = x2;
   }
 }
 
 bool FeatheringHinge::start(Real t_s) {
-  t_ = t_s;
+  t_ = t0_ = t_s;
+  n_ = 0;
   failure_.clear();
   last_iterations_ = 0;
   const Jet rigid = rigid_eta_->eval(t_s);
@@ -127,6 +145,17 @@ bool FeatheringHinge::start(Real t_s) {
     // eta, eta' from the rigid program, eta'' from the balance with the aerodynamics
     if (!solve(w, side, t_s, true, Jet{rigid.v, rigid.d1, rigid.d2}, 0.0))
       return false;
+    if (i == 0) {
+      // J_am: the added-mass pitch inertia, -d(a . M_a)/d eta'' (linear in eta''), here
+      const Real a_ma0 = aero_torque_Nm(side);
+      const Jet j = w.eta;
+      w.eta_program->set(Jet{j.v, j.d1, j.d2 + 1.0});
+      w.motion->state(t_s, side, w.ws);
+      w.bem->evaluate(w.ws, w.ld);
+      j_am_ = std::max(0.0, a_ma0 - (w.ws.hand * w.ws.e_s).dot(w.ld.m_aero_hinge));
+      (void)residual(w, side, t_s, j, true); // back to the solved state and its loads
+      aero_evaluations_ += 2;
+    }
     if (!loads_finite(w.ld)) {
       failure_ = "non-finite loads at the start";
       return false;
@@ -136,13 +165,14 @@ bool FeatheringHinge::start(Real t_s) {
 }
 
 bool FeatheringHinge::step() {
-  const Real t1 = t_ + dt_;
+  const Real t1 = t0_ + static_cast<Real>(n_ + 1) * dt_;
   const bool tight = opt_.coupling == HingeOptions::Coupling::kTight;
   last_iterations_ = 0;
   for (int i = 0; i < 2; ++i) {
     PerWing &w = wing_[i];
     const Side side = static_cast<Side>(i);
     w.m_aero_fixed = w.ld.m_aero_hinge; // loose: the moment of the state at t_n
+    w.eta_d2_fixed = w.eta.d2;
     const Jet prev = w.eta;
     if (!solve(w, side, t1, tight, prev, dt_))
       return false;
@@ -158,11 +188,13 @@ bool FeatheringHinge::step() {
       failure_ =
           "the wing turned over about its hinge at t = " + std::to_string(t1) +
           " s (eta - eta_rest = " + std::to_string((w.eta.v - opt_.rest_angle_rad) * kRadToDeg) +
-          " deg): the hinge is too soft for this load";
+          " deg): the hinge is too soft for this load (stiffen it, add damping, or use the "
+          "tight coupling)";
       return false;
     }
   }
   t_ = t1;
+  ++n_;
   return true;
 }
 

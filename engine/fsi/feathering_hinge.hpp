@@ -31,12 +31,19 @@
 //
 // The added-mass part of M_a depends on eta'' as well:
 //  - loose coupling (seed 000 §II B) takes M_a from the state at the start of the step and
-//    holds it over the step;
+//    holds it over the step, except for its added-mass part along a_eta, -J_am eta'', which
+//    is taken at the new eta'' (J_am, the added-mass pitch inertia, is measured once at the
+//    start by a finite difference of the blade-element moment). An explicit added mass would
+//    multiply the error by -J_am / J every step: unstable for a light wing whose added-mass
+//    pitch inertia exceeds its own, at any step size (the added-mass instability of
+//    partitioned fluid-structure coupling; Causin, Gerbeau & Nobile 2005, CMAME 194:4506);
 //  - tight coupling re-evaluates M_a at every iterate of the step until the balance at the new
 //    time holds.
 // Time stepping: Newmark average acceleration (the trapezoidal rule, 2nd order, unconditionally
 // stable for the linear spring; Newmark 1959, ASCE J. Eng. Mech. 85:67) on (eta, eta'). The
-// nonlinear balance at t_{n+1} is solved for eta''_{n+1} by the secant method.
+// nonlinear balance at t_{n+1} is solved for eta''_{n+1} by the secant method, safeguarded by
+// bisection once a sign change brackets the root (the quasi-steady moment jumps where the
+// chordwise stream changes sign); t_n = t_0 + n dt from an integer step count.
 #include "aero/blade_element.hpp"
 #include "kinematics/wing_motion.hpp"
 #include "model/wing.hpp"
@@ -56,7 +63,7 @@ struct HingeOptions {
   Coupling coupling = Coupling::kLoose;
   bool gravity = true;              // M_g in (1)
   Real iteration_tolerance = 1e-10; // relative change of eta'' that ends a step's iteration
-  int max_iterations = 40;          // balance evaluations per wing and step
+  int max_iterations = 100;         // balance evaluations per wing and step
 };
 
 // A force on each wing's centre of mass (seed 000 eqs. 13-15), global frame, on for
@@ -93,10 +100,11 @@ public:
   const WingLoads &loads(Side s) const { return wing_[idx(s)].ld; }
   Jet eta(Side s) const { return wing_[idx(s)].eta; }
   Jet rigid_eta(Real t_s) const { return rigid_eta_->eval(t_s); }
-  Real spring_torque_Nm(Side s) const; // T_eta [N m]
+  Real spring_torque_Nm(Side s) const; // T_eta, spring and damper [N m]
   Real elastic_energy_J(Side s) const; // 1/2 k_eta (eta - eta_rest)^2 [J]
   Real aero_torque_Nm(Side s) const;   // a_eta . M_a about the feathering axis [N m]
-  Real motor_torque_Nm(Side s) const;  // |M_j - T_eta a_eta|, the thorax's torque [N m]
+  Real added_mass_inertia_kg_m2() const { return j_am_; } // J_am, measured at start()
+  Real motor_torque_Nm(Side s) const; // |M_j - T_eta a_eta|, the thorax's torque [N m]
   int last_iterations() const { return last_iterations_; } // balance evaluations, both wings
   long long aero_evaluations() const { return aero_evaluations_; }
   const std::string &failure() const { return failure_; }
@@ -111,6 +119,7 @@ private:
     WingLoads ld;
     Jet eta;
     Vec3 m_aero_fixed = Vec3::Zero(); // loose coupling: M_a held over the step
+    Real eta_d2_fixed = 0;            // eta'' of the state M_a was taken at
     Vec3 m_joint = Vec3::Zero();      // M_j at the current state
     Real J = 0;                       // a_eta . I a_eta at the current state
   };
@@ -126,7 +135,9 @@ private:
   Vec3 com_local_m_ = Vec3::Zero();
   Mat3 inertia_local_ = Mat3::Zero();
   Real acc_scale_ = 1; // (2 pi f)^2 [rad/s^2]
-  Real dt_ = 0, t_ = 0;
+  Real dt_ = 0, t_ = 0, t0_ = 0;
+  long long n_ = 0; // steps since start(): t = t0 + n dt
+  Real j_am_ = 0;   // added-mass pitch inertia about the feathering axis [kg m^2]
   ImpulseDisturbance disturbance_;
   PerWing wing_[2];
   int last_iterations_ = 0;

@@ -66,9 +66,9 @@ std::string curve_label(const std::string &column) {
       {"eta_rigid_deg", "feathering \xCE\xB7, rigid program"},
       {"left_eta_deg", "feathering \xCE\xB7, left wing"},
       {"eta_reference_deg", "feathering \xCE\xB7, undisturbed cycle"},
-      {"hinge_spring_torque_N_m", "spring torque (right wing)"},
-      {"hinge_aero_torque_N_m", "aerodynamic torque about the axis (right wing)"},
-      {"hinge_motor_torque_N_m", "flight motor torque (right wing)"},
+      {"right_hinge_torque_N_m", "spring and damper torque (right wing)"},
+      {"right_hinge_aero_torque_N_m", "aerodynamic torque about the axis (right wing)"},
+      {"right_hinge_motor_torque_N_m", "flight motor torque magnitude (right wing)"},
       {"cz_e", "C_z,e, one-period mean / undisturbed mean"},
       {"force_z_reference_N", "vertical, undisturbed cycle"},
       {"passive_pitch_deg", "passive pitch \xCE\xB4 (right wing)"},
@@ -113,8 +113,8 @@ constexpr std::array<Kind, 11> kCycleKinds = {{
     {"hinge",
      "Feathering hinge torques",
      "torque",
-     {"hinge_spring_torque_N_m", "hinge_aero_torque_N_m", "hinge_motor_torque_N_m", nullptr},
-     "hinge_spring_torque_N_m"},
+     {"right_hinge_torque_N_m", "right_hinge_aero_torque_N_m", nullptr, nullptr},
+     "right_hinge_torque_N_m"},
     // impulse disturbance (seed 000 eq. 16, Fig. 15)
     {"recovery",
      "Vertical force after the impulse, C_z,e (seed 000 eq. 16)",
@@ -184,7 +184,9 @@ std::vector<std::pair<double, double>> downstroke_of(const std::vector<double> &
   if (n < 2)
     return out;
   auto rising = [&](std::size_t i) { return phi[(i + 1) % n] > phi[i]; };
-  auto time = [&](std::size_t i) { return i < n ? t[i] : 1.0; };
+  // the end of the record: one period for a periodic cycle, the last sample's end otherwise
+  const double end = t[n - 1] > 1.0 ? t[n - 1] + (t[n - 1] - t[n - 2]) : 1.0;
+  auto time = [&](std::size_t i) { return i < n ? t[i] : end; };
   std::size_t i = 0;
   while (i < n) {
     if (!rising(i)) {
@@ -397,6 +399,9 @@ Figure profile_figure(const Json &result, const ProfileKind &k, const PlotOption
   const double bins =
       n ? *std::max_element(bin.begin(), bin.begin() + static_cast<long>(n)) + 1 : 0;
   for (std::size_t i = 0; i < n; ++i) {
+    if (!(bin[i] >= 0 && bin[i] < 10000))
+      bad("/tables/spanwise_profiles/columns/bin/values/" + std::to_string(i),
+          "a time-bin index 0..9999");
     const std::size_t b = static_cast<std::size_t>(bin[i]);
     if (b >= p.groups.size()) {
       p.groups.resize(b + 1);

@@ -83,16 +83,8 @@ RunResult run_spanwise_bending(const RunConfig &cfg, const RunControl &control) 
     prof.columns[k] = *c.values; // already [bin * blades + blade]
   }
   res.tables["spanwise_profiles"] = std::move(prof);
-  std::string why;
-  if (!summary_finite(res.summary, why)) {
-    res.status = RunStatus::kFailed;
-    res.error = why;
-    return res;
-  }
-  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (control.progress)
-    control.progress(1.0, "done");
-  return res;
+  Json summary = std::move(res.summary);
+  return finish_run(res, std::move(summary), t0, control);
 }
 
 } // namespace wb

@@ -132,15 +132,7 @@ RunResult run_chordwise(const RunConfig &cfg, const RunControl &control) {
   s["chordwise_section_chord_m"] = sc.chord_m;
   res.element_evaluations =
       2LL * steps * cycles * static_cast<long long>(cfg.insect.wing.blades.size());
-  if (!summary_finite(s, res.error)) {
-    res.status = RunStatus::kFailed;
-    return res;
-  }
-  res.summary = std::move(s);
-  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (control.progress)
-    control.progress(1.0, "done");
-  return res;
+  return finish_run(res, std::move(s), t0, control);
 }
 
 } // namespace wb

@@ -213,6 +213,19 @@ Real stroke_amplitude_rad(const RunConfig &cfg) {
   return hi - lo;
 }
 
+RunResult &finish_run(RunResult &res, Json summary, std::chrono::steady_clock::time_point t0,
+                      const RunControl &control) {
+  if (!summary_finite(summary, res.error)) {
+    res.status = RunStatus::kFailed;
+    return res;
+  }
+  res.summary = std::move(summary);
+  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (control.progress)
+    control.progress(1.0, "done");
+  return res;
+}
+
 bool summary_finite(const Json &s, std::string &why) {
   for (auto it = s.begin(); it != s.end(); ++it)
     if (it->is_number_float() && !std::isfinite(it->get<double>())) {

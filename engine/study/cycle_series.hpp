@@ -4,6 +4,8 @@
 // decides what a column means and how a cycle mean is taken.
 #include "study/run.hpp"
 
+#include <chrono>
+
 namespace wb {
 
 // Appends the standard columns (forces, moments, powers, angles; docs/API.md) to `ts`, each
@@ -24,5 +26,9 @@ Json standard_summary(const RunConfig &cfg, const TimeSeries &ts, std::size_t fi
                       Real amplitude_rad);
 // kFailed with a reason when a number of the summary is not finite.
 bool summary_finite(const Json &s, std::string &why);
+// The end of every run kind: the summary (the run fails when one of its numbers is not finite),
+// the wall time since t0 and the final progress report. Returns res.
+RunResult &finish_run(RunResult &res, Json summary, std::chrono::steady_clock::time_point t0,
+                      const RunControl &control);
 
 } // namespace wb

@@ -40,12 +40,12 @@ struct HingeColumns {
   HingeColumns(TimeSeries &ts, std::size_t rows)
       : eta_rigid(add_column(ts, "eta_rigid_deg", "deg", rows)),
         eta_left(add_column(ts, "left_eta_deg", "deg", rows)),
-        eta_rate(add_column(ts, "eta_rate_deg_s", "deg/s", rows)),
-        spring_torque(add_column(ts, "hinge_spring_torque_N_m", "N m", rows)),
-        aero_torque(add_column(ts, "hinge_aero_torque_N_m", "N m", rows)),
-        motor_torque(add_column(ts, "hinge_motor_torque_N_m", "N m", rows)),
+        eta_rate(add_column(ts, "right_eta_rate_deg_s", "deg/s", rows)),
+        spring_torque(add_column(ts, "right_hinge_torque_N_m", "N m", rows)),
+        aero_torque(add_column(ts, "right_hinge_aero_torque_N_m", "N m", rows)),
+        motor_torque(add_column(ts, "right_hinge_motor_torque_N_m", "N m", rows)),
         energy(add_column(ts, "hinge_elastic_energy_J", "J", rows)),
-        spring_power(add_column(ts, "hinge_spring_power_W", "W", rows)) {}
+        spring_power(add_column(ts, "hinge_power_W", "W", rows)) {}
   void record(TimeSeries &ts, std::size_t row, const FeatheringHinge &h) const {
     auto &C = ts.columns;
     const Side R = Side::kRight, L = Side::kLeft;
@@ -155,7 +155,7 @@ RunResult run_feathering_hinge(const RunConfig &cfg, const RunControl &control) 
   for (std::size_t i = 0; i < rows; ++i)
     rms += (eta[i] - eta_r[i]) * (eta[i] - eta_r[i]);
   rms = std::sqrt(rms / static_cast<Real>(rows));
-  const PowerParts spring = power_parts(cycle.column("hinge_spring_power_W"), T);
+  const PowerParts spring = power_parts(cycle.column("hinge_power_W"), T);
   const HingeOptions &o = hcfg.options;
   s["cycles"] = cycles_done;
   s["hinge_cycles_to_periodic"] = cycles_done;
@@ -179,7 +179,7 @@ RunResult run_feathering_hinge(const RunConfig &cfg, const RunControl &control) 
   s["feathering_rms_difference_from_rigid_deg"] = rms;
   s["hinge_elastic_energy_max_J"] = max_of(cycle.column("hinge_elastic_energy_J"));
   s["hinge_energy_released_J_per_cycle"] = spring.positive_mean_W * T;
-  s["hinge_spring_power_mean_W"] = spring.mean_W;
+  s["hinge_power_mean_W"] = spring.mean_W;
 
   if (!disturbed) {
     res.series = std::move(cycle);
@@ -189,7 +189,10 @@ RunResult run_feathering_hinge(const RunConfig &cfg, const RunControl &control) 
     const Real t_start = hinge.time_s(); // start of disturbed cycle 1
     ImpulseDisturbance imp;
     imp.force_N = dcfg.magnitude_wing_weights * mw * kGravity_m_s2 * dcfg.direction;
-    imp.start_s = t_start + ((dcfg.start_cycle - 1) + dcfg.start_phase_cycle) * T;
+    // on from the step nearest the requested start (times are t0 + n dt: the half step keeps
+    // the step at the start itself from being lost to rounding)
+    const Real t_onset = t_start + ((dcfg.start_cycle - 1) + dcfg.start_phase_cycle) * T;
+    imp.start_s = t_onset - 0.5 * dt;
     imp.duration_s = dcfg.duration_cycle * T;
     hinge.set_disturbance(imp);
     const std::size_t n = rows * static_cast<std::size_t>(dcfg.cycles);
@@ -235,26 +238,30 @@ RunResult run_feathering_hinge(const RunConfig &cfg, const RunControl &control) 
     if (!(std::abs(fz_mean) > 0))
       return fail(RunStatus::kFailed, "the undisturbed mean vertical force is zero: C_z,e "
                                       "(seed 000 eq. 16) is not defined");
-    const std::vector<Real> cz =
-        normalised_vertical_force(dts.column("force_z_N"), fz_ref, steps, fz_mean);
-    Real cz_min = 1e300, cz_max = -1e300, last_out = -1;
-    std::size_t last_finite = 0;
+    // the windows of the last rows reach half a period past the record: simulate on (no
+    // rows recorded) so that every row has its full window
+    std::vector<Real> fz_all = dts.column("force_z_N");
+    fz_all.reserve(n + rows);
+    const std::size_t needed = n + rows - rows / 2;
+    while (fz_all.size() < needed) { // the state at t_start + n dt on
+      fz_all.push_back(hinge.loads(Side::kRight).f_aero.z() + hinge.loads(Side::kLeft).f_aero.z());
+      if (fz_all.size() < needed && !hinge.step())
+        return fail(RunStatus::kFailed, hinge.failure());
+    }
+    const std::vector<Real> cz = normalised_vertical_force(fz_all, fz_ref, steps, fz_mean);
+    Real cz_min = 1e300, cz_max = -1e300;
+    long long last_out = -1; // the last row outside the band
     for (std::size_t k = 0; k < n; ++k) {
       dts.columns[c_cz][k] = cz[k];
-      if (!std::isfinite(cz[k]))
-        continue;
-      last_finite = k;
       cz_min = std::min(cz_min, cz[k]);
       cz_max = std::max(cz_max, cz[k]);
-      if (std::abs(cz[k] - 1) > dcfg.recovery_tolerance)
-        last_out = static_cast<Real>(k);
+      if (!(std::abs(cz[k] - 1) <= dcfg.recovery_tolerance))
+        last_out = static_cast<long long>(k);
     }
-    // NaN is no number for the JSON result: rows without a full window repeat the last value
-    for (std::size_t k = last_finite + 1; k < n; ++k)
-      dts.columns[c_cz][k] = cz[last_finite];
-    const Real t_imp = imp.start_s - t_start;
-    const bool recovered = last_out < static_cast<Real>(last_finite);
-    const Real t_last = last_out < 0 ? t_imp : last_out * dt;
+    const Real t_imp = t_onset - t_start;
+    const bool recovered = last_out < static_cast<long long>(n) - 1;
+    // recovered from the first row back inside the band on
+    const Real t_last = last_out < 0 ? t_imp : static_cast<Real>(last_out + 1) * dt;
     Real eta_dev = 0;
     const std::vector<Real> &deta = dts.column("eta_deg");
     for (std::size_t k = 0; k < n; ++k)
@@ -276,19 +283,12 @@ RunResult run_feathering_hinge(const RunConfig &cfg, const RunControl &control) 
     res.series = std::move(dts);
     res.series_note = "the disturbed cycles after the hinge motion became periodic (wingbeats "
                       "counts from their start); force_z_reference_N and eta_reference_deg "
-                      "repeat the undisturbed periodic cycle; cz_e is seed 000 eq. 16";
+                      "repeat the undisturbed periodic cycle; cz_e is seed 000 eq. 16, each row's "
+                      "window complete (the motion was simulated half a period past the last row)";
   }
   res.element_evaluations =
       hinge.aero_evaluations() * static_cast<long long>(cfg.insect.wing.blades.size());
-  if (!summary_finite(s, res.error)) {
-    res.status = RunStatus::kFailed;
-    return res;
-  }
-  res.summary = std::move(s);
-  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (control.progress)
-    control.progress(1.0, "done");
-  return res;
+  return finish_run(res, std::move(s), t0, control);
 }
 
 } // namespace wb

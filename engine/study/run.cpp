@@ -139,15 +139,7 @@ RunResult run_quasi_steady(const RunConfig &cfg, const RunControl &control) {
   s["induced_velocity_y_m_s"] = induced.y();
   s["induced_velocity_z_m_s"] = induced.z();
   s["induced_velocity_iterations"] = induced_on ? iteration : 0;
-  if (!summary_finite(s, res.error)) {
-    res.status = RunStatus::kFailed;
-    return res;
-  }
-  res.summary = std::move(s);
-  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (control.progress)
-    control.progress(1.0, "done");
-  return res;
+  return finish_run(res, std::move(s), t0, control);
 }
 
 WorkEstimate estimate_work(const RunConfig &cfg) {

@@ -590,8 +590,11 @@ void read_hinge(Reader &rd, RunConfig &cfg) {
     return;
   const std::string model = rd.str_or(h + "/model", "torsional_spring");
   hc.enabled = model == "torsional_spring";
-  if (!hc.enabled)
+  if (!hc.enabled || cfg.insect.wing.blades.empty()) // no wing: another problem says why
     return;
+  if (!(cfg.insect.wing.mass_kg() > 0))
+    rd.fail("/insect/wing", "a passive hinge needs a wing mass: its pitch inertia is what the "
+                            "feathering equation divides by");
   hc.stiffness_from_fit = !rd.has(h + "/stiffness_N_m_per_rad");
   hc.stiffness_base_Nm_per_rad = hc.stiffness_from_fit
                                      ? combes_daniel_k_eta_Nm(cfg.insect.wing.mean_chord_m())
@@ -718,7 +721,11 @@ void read_bending(Reader &rd, RunConfig &cfg) {
     o.thickness_m = rd.nums(b + "/thickness_m");
   o.elastic_efficiency = rd.num_or(b + "/elastic_efficiency", 0.8);
   o.magnus_in_load = rd.bool_or(b + "/magnus_in_load", false);
-  o.profile_bins = static_cast<int>(rd.num_or(b + "/profile_bins", 10));
+  const Real bins = rd.num_or(b + "/profile_bins", 10);
+  if (!(bins >= 1 && bins <= 1000) || bins != std::floor(bins))
+    rd.fail(b + "/profile_bins", "must be an integer in [1, 1000]");
+  else
+    o.profile_bins = static_cast<int>(bins);
   o.reversal_window_cycle = rd.num_or(b + "/reversal_window_cycle", 0.1);
   if (rd.problems.empty())
     for (const Problem &p : bending_problems(cfg.insect.wing, cfg.frequency_hz, o)) {

@@ -131,10 +131,26 @@ Response Api::submit_sweep(const Request &req) {
         problems.push_back({at + "/path", "this path is already swept"});
       if (!p.is_object() || !p.contains("values") || !p["values"].is_array() || p["values"].empty())
         problems.push_back({at + "/values", "must be a non-empty array of values"});
-      else if (p.contains("path") && p["path"] == "/preset")
+      else if (p.contains("path") && p["path"] == "/preset") {
         for (std::size_t j = 0; j < p["values"].size(); ++j)
           if (!p["values"][j].is_string())
             problems.push_back({at + "/values/" + std::to_string(j), "a preset id (string)"});
+        // a base preset that itself overrides another would lose those overrides silently
+        // (unless it is one of the swept presets: then the user sweeps presets of one family)
+        const json &base = body.value("base", json::object());
+        const bool swept =
+            base.is_object() && base.contains("preset") &&
+            std::find(p["values"].begin(), p["values"].end(), base["preset"]) != p["values"].end();
+        if (!swept && base.is_object() && base.contains("preset") && base["preset"].is_string())
+          if (const auto it = presets().find(base["preset"].get<std::string>());
+              it != presets().end() && it->second.contains("preset"))
+            problems.push_back(
+                {"/base/preset", "'" + it->first + "' overrides '" +
+                                     it->second["preset"].get<std::string>() +
+                                     "'; sweeping /preset replaces it and would drop its own "
+                                     "values: put them in base (e.g. its /hinge) and name a "
+                                     "plain preset"});
+      }
       if (p.is_object())
         for (auto it = p.begin(); it != p.end(); ++it)
           if (it.key() != "path" && it.key() != "values")

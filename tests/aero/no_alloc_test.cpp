@@ -2,17 +2,16 @@
 // BladeElementModel::evaluate must not allocate after construction, and run_quasi_steady
 // must allocate a number of times that does not grow with steps_per_cycle.
 //
-// This file replaces the global operator new / delete (every form: plain, array, nothrow,
-// aligned, sized) for the whole test_aero executable. The replacements forward to
-// malloc / free (which AddressSanitizer intercepts, so the asan preset still checks every
-// access) and count only while `g_counting` is set, so the other aero tests in this
-// executable are unaffected.
+// The global operator new / delete of the whole test_aero executable are replaced by counting
+// ones (tests/support/alloc_counter.hpp; this is the one file of test_aero that includes it).
 #include "aero/blade_element.hpp"
 #include "kinematics/angle_program.hpp"
 #include "kinematics/wing_motion.hpp"
 #include "model/wing.hpp"
 #include "study/run.hpp"
 #include "study/spec.hpp"
+
+#include "support/alloc_counter.hpp"
 
 #include <gtest/gtest.h>
 
@@ -25,90 +24,7 @@
 #include <string>
 #include <vector>
 
-namespace {
-
-std::atomic<bool> g_counting{false};
-std::atomic<long long> g_allocations{0};
-
-void *counted_alloc(std::size_t size) noexcept {
-  if (g_counting.load(std::memory_order_relaxed))
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-
-void *counted_aligned_alloc(std::size_t size, std::align_val_t al) noexcept {
-  if (g_counting.load(std::memory_order_relaxed))
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  std::size_t a = static_cast<std::size_t>(al);
-  if (a < sizeof(void *))
-    a = sizeof(void *);
-  void *p = nullptr;
-  if (posix_memalign(&p, a, size == 0 ? 1 : size) != 0)
-    return nullptr;
-  return p;
-}
-
-// Out of line so that GCC does not see free() applied to the result of an inlined operator
-// new (a -Wmismatched-new-delete false positive: both sides of this replacement use malloc).
-__attribute__((noinline)) void counted_free(void *p) noexcept { std::free(p); }
-
-void *throwing(void *p) {
-  if (!p)
-    throw std::bad_alloc();
-  return p;
-}
-
-// Counts the allocations made while alive.
-class AllocationCounter {
-public:
-  AllocationCounter() {
-    g_allocations.store(0);
-    g_counting.store(true);
-  }
-  ~AllocationCounter() { g_counting.store(false); }
-  AllocationCounter(const AllocationCounter &) = delete;
-  AllocationCounter &operator=(const AllocationCounter &) = delete;
-  long long stop() {
-    g_counting.store(false);
-    return g_allocations.load();
-  }
-};
-
-} // namespace
-
-// ---- replaceable global allocation and deallocation functions ([new.delete]) ----
-void *operator new(std::size_t n) { return throwing(counted_alloc(n)); }
-void *operator new[](std::size_t n) { return throwing(counted_alloc(n)); }
-void *operator new(std::size_t n, const std::nothrow_t &) noexcept { return counted_alloc(n); }
-void *operator new[](std::size_t n, const std::nothrow_t &) noexcept { return counted_alloc(n); }
-void *operator new(std::size_t n, std::align_val_t a) {
-  return throwing(counted_aligned_alloc(n, a));
-}
-void *operator new[](std::size_t n, std::align_val_t a) {
-  return throwing(counted_aligned_alloc(n, a));
-}
-void *operator new(std::size_t n, std::align_val_t a, const std::nothrow_t &) noexcept {
-  return counted_aligned_alloc(n, a);
-}
-void *operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t &) noexcept {
-  return counted_aligned_alloc(n, a);
-}
-void operator delete(void *p) noexcept { counted_free(p); }
-void operator delete[](void *p) noexcept { counted_free(p); }
-void operator delete(void *p, std::size_t) noexcept { counted_free(p); }
-void operator delete[](void *p, std::size_t) noexcept { counted_free(p); }
-void operator delete(void *p, const std::nothrow_t &) noexcept { counted_free(p); }
-void operator delete[](void *p, const std::nothrow_t &) noexcept { counted_free(p); }
-void operator delete(void *p, std::align_val_t) noexcept { counted_free(p); }
-void operator delete[](void *p, std::align_val_t) noexcept { counted_free(p); }
-void operator delete(void *p, std::size_t, std::align_val_t) noexcept { counted_free(p); }
-void operator delete[](void *p, std::size_t, std::align_val_t) noexcept { counted_free(p); }
-void operator delete(void *p, std::align_val_t, const std::nothrow_t &) noexcept {
-  counted_free(p);
-}
-void operator delete[](void *p, std::align_val_t, const std::nothrow_t &) noexcept {
-  counted_free(p);
-}
+using wbtest::AllocationCounter;
 
 namespace wb {
 namespace {

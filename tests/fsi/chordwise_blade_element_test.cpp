@@ -4,12 +4,14 @@
 // Z = 70 deg), the chord held normal to a horizontal stroke plane (eta = 90 deg) and pitched
 // only passively.
 //
-// The allocation count uses weak replacements of operator new / delete (see
-// tests/structure/chordwise_beam_test.cpp for why).
+// The allocation count replaces the global operator new / delete for test_fsi
+// (tests/support/alloc_counter.hpp: this is the one file of the executable that includes it).
 #include "fsi/chordwise_blade_element.hpp"
 #include "fsi/feathering_hinge.hpp"
 
 #include "core/error.hpp"
+
+#include "support/alloc_counter.hpp"
 
 #include <gtest/gtest.h>
 
@@ -22,96 +24,7 @@
 #include <string>
 #include <vector>
 
-namespace {
-
-std::atomic<bool> g_counting{false};
-std::atomic<long long> g_allocations{0};
-
-void *fsi_counted_alloc(std::size_t size) noexcept {
-  if (g_counting.load(std::memory_order_relaxed))
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-
-void *fsi_counted_aligned_alloc(std::size_t size, std::align_val_t al) noexcept {
-  if (g_counting.load(std::memory_order_relaxed))
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  std::size_t a = static_cast<std::size_t>(al);
-  if (a < sizeof(void *))
-    a = sizeof(void *);
-  void *p = nullptr;
-  if (posix_memalign(&p, a, size == 0 ? 1 : size) != 0)
-    return nullptr;
-  return p;
-}
-
-__attribute__((noinline)) void fsi_counted_free(void *p) noexcept { std::free(p); }
-
-void *fsi_throwing(void *p) {
-  if (!p)
-    throw std::bad_alloc();
-  return p;
-}
-
-class AllocationCounter {
-public:
-  AllocationCounter() {
-    g_allocations.store(0);
-    g_counting.store(true);
-  }
-  ~AllocationCounter() { g_counting.store(false); }
-  AllocationCounter(const AllocationCounter &) = delete;
-  AllocationCounter &operator=(const AllocationCounter &) = delete;
-  long long stop() {
-    g_counting.store(false);
-    return g_allocations.load();
-  }
-};
-
-} // namespace
-
-#define WB_WEAK __attribute__((weak))
-WB_WEAK void *operator new(std::size_t n) { return fsi_throwing(fsi_counted_alloc(n)); }
-WB_WEAK void *operator new[](std::size_t n) { return fsi_throwing(fsi_counted_alloc(n)); }
-WB_WEAK void *operator new(std::size_t n, const std::nothrow_t &) noexcept {
-  return fsi_counted_alloc(n);
-}
-WB_WEAK void *operator new[](std::size_t n, const std::nothrow_t &) noexcept {
-  return fsi_counted_alloc(n);
-}
-WB_WEAK void *operator new(std::size_t n, std::align_val_t a) {
-  return fsi_throwing(fsi_counted_aligned_alloc(n, a));
-}
-WB_WEAK void *operator new[](std::size_t n, std::align_val_t a) {
-  return fsi_throwing(fsi_counted_aligned_alloc(n, a));
-}
-WB_WEAK void *operator new(std::size_t n, std::align_val_t a, const std::nothrow_t &) noexcept {
-  return fsi_counted_aligned_alloc(n, a);
-}
-WB_WEAK void *operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t &) noexcept {
-  return fsi_counted_aligned_alloc(n, a);
-}
-WB_WEAK void operator delete(void *p) noexcept { fsi_counted_free(p); }
-WB_WEAK void operator delete[](void *p) noexcept { fsi_counted_free(p); }
-WB_WEAK void operator delete(void *p, std::size_t) noexcept { fsi_counted_free(p); }
-WB_WEAK void operator delete[](void *p, std::size_t) noexcept { fsi_counted_free(p); }
-WB_WEAK void operator delete(void *p, const std::nothrow_t &) noexcept { fsi_counted_free(p); }
-WB_WEAK void operator delete[](void *p, const std::nothrow_t &) noexcept { fsi_counted_free(p); }
-WB_WEAK void operator delete(void *p, std::align_val_t) noexcept { fsi_counted_free(p); }
-WB_WEAK void operator delete[](void *p, std::align_val_t) noexcept { fsi_counted_free(p); }
-WB_WEAK void operator delete(void *p, std::size_t, std::align_val_t) noexcept {
-  fsi_counted_free(p);
-}
-WB_WEAK void operator delete[](void *p, std::size_t, std::align_val_t) noexcept {
-  fsi_counted_free(p);
-}
-WB_WEAK void operator delete(void *p, std::align_val_t, const std::nothrow_t &) noexcept {
-  fsi_counted_free(p);
-}
-WB_WEAK void operator delete[](void *p, std::align_val_t, const std::nothrow_t &) noexcept {
-  fsi_counted_free(p);
-}
-#undef WB_WEAK
+using wbtest::AllocationCounter;
 
 namespace wb {
 namespace {
@@ -351,7 +264,7 @@ TEST(ChordwiseFsi, StepDoesNotAllocate) {
     AllocationCounter probe;
     auto p = std::make_unique<double>(1.0);
     if (probe.stop() == 0)
-      GTEST_SKIP() << "another operator new replacement is in effect in this binary";
+      FAIL() << "the allocation counter counts nothing: operator new is not replaced";
   }
   const FlySection s;
   ChordwiseBladeElement fsi = s.make(3e10);
@@ -374,7 +287,7 @@ TEST(FeatheringHinge, StepDoesNotAllocate) {
     AllocationCounter probe;
     auto p = std::make_unique<double>(1.0);
     if (probe.stop() == 0)
-      GTEST_SKIP() << "another operator new replacement is in effect in this binary";
+      FAIL() << "the allocation counter counts nothing: operator new is not replaced";
   }
   const Wing wing = elliptic_wing(0.05, 0.018, 0.25, 4.5e-5, 20);
   const Real f = 25;

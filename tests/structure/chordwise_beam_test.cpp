@@ -3,12 +3,13 @@
 // identities of the Newmark average-acceleration rule, the rigid limit of a moving leading
 // edge, input validation and an allocation-free step(). Figures in docs/BEAM.md.
 //
-// The allocation count replaces the global operator new / delete with *weak* definitions
-// (so that another test file of test_structure may replace them too without a duplicate
-// symbol); CountingIsActive skips the count when another replacement won.
+// The allocation count replaces the global operator new / delete for test_structure
+// (tests/support/alloc_counter.hpp: this is the one file of the executable that includes it).
 #include "structure/chordwise_beam.hpp"
 
 #include "core/error.hpp"
+
+#include "support/alloc_counter.hpp"
 
 #include <gtest/gtest.h>
 
@@ -22,97 +23,7 @@
 #include <tuple>
 #include <vector>
 
-namespace {
-
-std::atomic<bool> g_counting{false};
-std::atomic<long long> g_allocations{0};
-
-void *beam_counted_alloc(std::size_t size) noexcept {
-  if (g_counting.load(std::memory_order_relaxed))
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-
-void *beam_counted_aligned_alloc(std::size_t size, std::align_val_t al) noexcept {
-  if (g_counting.load(std::memory_order_relaxed))
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  std::size_t a = static_cast<std::size_t>(al);
-  if (a < sizeof(void *))
-    a = sizeof(void *);
-  void *p = nullptr;
-  if (posix_memalign(&p, a, size == 0 ? 1 : size) != 0)
-    return nullptr;
-  return p;
-}
-
-// out of line: GCC's -Wmismatched-new-delete would otherwise see free() of an inlined new
-__attribute__((noinline)) void beam_counted_free(void *p) noexcept { std::free(p); }
-
-void *beam_throwing(void *p) {
-  if (!p)
-    throw std::bad_alloc();
-  return p;
-}
-
-class AllocationCounter {
-public:
-  AllocationCounter() {
-    g_allocations.store(0);
-    g_counting.store(true);
-  }
-  ~AllocationCounter() { g_counting.store(false); }
-  AllocationCounter(const AllocationCounter &) = delete;
-  AllocationCounter &operator=(const AllocationCounter &) = delete;
-  long long stop() {
-    g_counting.store(false);
-    return g_allocations.load();
-  }
-};
-
-} // namespace
-
-#define WB_WEAK __attribute__((weak))
-WB_WEAK void *operator new(std::size_t n) { return beam_throwing(beam_counted_alloc(n)); }
-WB_WEAK void *operator new[](std::size_t n) { return beam_throwing(beam_counted_alloc(n)); }
-WB_WEAK void *operator new(std::size_t n, const std::nothrow_t &) noexcept {
-  return beam_counted_alloc(n);
-}
-WB_WEAK void *operator new[](std::size_t n, const std::nothrow_t &) noexcept {
-  return beam_counted_alloc(n);
-}
-WB_WEAK void *operator new(std::size_t n, std::align_val_t a) {
-  return beam_throwing(beam_counted_aligned_alloc(n, a));
-}
-WB_WEAK void *operator new[](std::size_t n, std::align_val_t a) {
-  return beam_throwing(beam_counted_aligned_alloc(n, a));
-}
-WB_WEAK void *operator new(std::size_t n, std::align_val_t a, const std::nothrow_t &) noexcept {
-  return beam_counted_aligned_alloc(n, a);
-}
-WB_WEAK void *operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t &) noexcept {
-  return beam_counted_aligned_alloc(n, a);
-}
-WB_WEAK void operator delete(void *p) noexcept { beam_counted_free(p); }
-WB_WEAK void operator delete[](void *p) noexcept { beam_counted_free(p); }
-WB_WEAK void operator delete(void *p, std::size_t) noexcept { beam_counted_free(p); }
-WB_WEAK void operator delete[](void *p, std::size_t) noexcept { beam_counted_free(p); }
-WB_WEAK void operator delete(void *p, const std::nothrow_t &) noexcept { beam_counted_free(p); }
-WB_WEAK void operator delete[](void *p, const std::nothrow_t &) noexcept { beam_counted_free(p); }
-WB_WEAK void operator delete(void *p, std::align_val_t) noexcept { beam_counted_free(p); }
-WB_WEAK void operator delete[](void *p, std::align_val_t) noexcept { beam_counted_free(p); }
-WB_WEAK void operator delete(void *p, std::size_t, std::align_val_t) noexcept {
-  beam_counted_free(p);
-}
-WB_WEAK void operator delete[](void *p, std::size_t, std::align_val_t) noexcept {
-  beam_counted_free(p);
-}
-WB_WEAK void operator delete(void *p, std::align_val_t, const std::nothrow_t &) noexcept {
-  beam_counted_free(p);
-}
-WB_WEAK void operator delete[](void *p, std::align_val_t, const std::nothrow_t &) noexcept {
-  beam_counted_free(p);
-}
-#undef WB_WEAK
+using wbtest::AllocationCounter;
 
 namespace wb {
 namespace {
@@ -561,7 +472,7 @@ TEST(ChordwiseBeamNoAlloc, CountingIsActive) {
   std::vector<Real> v(10);
   const long long n = counter.stop();
   if (n == 0)
-    GTEST_SKIP() << "another operator new replacement is in effect in this binary";
+    FAIL() << "the allocation counter counts nothing: operator new is not replaced";
   EXPECT_EQ(n, 2);
 }
 

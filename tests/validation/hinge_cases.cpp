@@ -21,7 +21,7 @@ Json hinge_spec(const std::string &speed, double factor) {
   return {{"preset", "hawkmoth-forward-" + speed},
           {"hinge", {{"stiffness_factor", factor}}},
           {"aero", {{"center_of_pressure", "whitney_wood2010"}}},
-          {"simulation", {{"steps_per_cycle", 200}}}};
+          {"simulation", {{"steps_per_cycle", 400}}}};
 }
 
 // the summary of a run, or null when it failed (0.1 k0 does not reach a periodic cycle)
@@ -62,8 +62,8 @@ void hinge_cases(std::vector<Case> &out) {
          src13 + " (peak at k0 at all speeds)", "-", 1.0, best, 0.01,
          slow ? Expect::kPass : Expect::kInformative,
          slow ? "the quasi-steady model puts the peak at k0, as the paper does"
-              : "at 3.8 and 5.0 m/s the quasi-steady force at 3 k0 equals or passes the one "
-                "at k0: without the body and wing-body vortices the paper credits for the "
+              : "at 3.8 m/s the forces at k0 and 3 k0 agree within 0.3 % and at 5.0 m/s 3 k0 "
+                "gives more: without the body and wing-body vortices the paper credits for the "
                 "flexible hinge's extra force at speed (§III B), a stiffer, higher-angle wing "
                 "does as well"});
     out.push_back({std::string("000-Fig13-0.1k0-periodic-") + speed,
@@ -85,7 +85,7 @@ void hinge_cases(std::vector<Case> &out) {
                      "seed 000 §III C, Fig. 12a", "W/kg", it->second,
                      by_k[1]["elastic_storage_W_per_kg"].get<double>(), 0.15,
                      Expect::kKnownDeviation,
-                     "the quasi-steady storage falls with speed (12.3, 6.8, 3.4 W/kg) where "
+                     "the quasi-steady storage falls with speed (12.9, 6.8, 3.3 W/kg) where "
                      "the paper's CFD curve is J-shaped (6.2, 4.7, 8.9): first-order Fourier "
                      "stroke programs of the Table I amplitude (the paper's trimmed series are "
                      "not tabulated) and the missing body forces set the inertial and "
@@ -117,7 +117,7 @@ void hinge_cases(std::vector<Case> &out) {
              src15 + " (rises by up to 14 %)", "-", 1.14, s["disturbance_cz_max"], 0,
              Expect::kInformative,
              "the paper's bound covers all speeds; the quasi-steady rise shrinks with "
-             "speed, from 21 % at 0.9 m/s to 3 % at 3.8",
+             "speed, from 24 % at 0.9 m/s to 3 % at 3.8",
              true});
       out.push_back({std::string("000-Fig15-") + dir + "-recovery-" + speed,
                      std::string("wingbeats from the impulse until C_z,e stays within 1 %, ") +
@@ -127,7 +127,7 @@ void hinge_cases(std::vector<Case> &out) {
                      down ? Expect::kPass : Expect::kInformative,
                      down ? "an upper bound in the paper; C_z,e is its eq. 16, the band 1 %"
                           : "an upper bound in the paper; after a backward push at 0.9 m/s the "
-                            "quasi-steady force settles just after two wingbeats (2.01)",
+                            "quasi-steady force settles after about 2.5 wingbeats",
                      true});
     }
   }

@@ -77,6 +77,7 @@ try {
   await scenario('c', 'a sweep of one parameter from a run: the table fills with succeeded rows', scenarioC, shared);
   await scenario('d', 'runs list updates without reload, filters, pages; cancel; presets list sources', scenarioD, shared);
   await scenario('e', 'polls stop on 4xx and recover; a busy plot renderer; a refused y; object URLs freed', scenarioE, shared);
+  await scenario('f', 'flexible-wing runs: hinge, disturbance and bending presets, their form sections, plots and units', scenarioF, shared);
 } catch (e) {
   failed = true;
   console.error(`\nFAIL: ${e.message}`);
@@ -737,4 +738,125 @@ async function scenarioE(page, shared, step) {
   await page.locator('#sweep-plot-img').waitFor();
   check(!(await yErr.isVisible()), 'the y error should be gone with a good y');
   check((await page.locator('#plot-y').getAttribute('aria-invalid')) === null, 'the y select should no longer be invalid');
+}
+
+// --- f: the flexible-wing run kinds (hinge, disturbance, bending) through the UI ---
+async function scenarioF(page, shared, step) {
+  const { base } = shared;
+  const small = { steps_per_cycle: 100, blades: 8 };
+  step('a blowfly-bending run through the API, to run while the form is filled');
+  const bend = await api(base, 'POST', '/v1/runs', { preset: 'blowfly-bending', simulation: small });
+  check(bend.status === 202, `POST /v1/runs of blowfly-bending: ${bend.status} ${bend.text}`);
+
+  step('the presets page lists hawkmoth-hinge and blowfly-bending');
+  await page.goto(`${base}/#/presets`);
+  await page.locator('article.preset').first().waitFor();
+  await expectText(page.locator('article[data-preset="hawkmoth-hinge"] h2'), /feathering hinge/, 'the card of hawkmoth-hinge');
+  await expectText(page.locator('article[data-preset="blowfly-bending"] h2'), /spanwise bending/i, 'the card of blowfly-bending');
+  await expectText(page.locator('article[data-preset="hawkmoth-disturbance"]'), /Extends hawkmoth-hinge/, 'what hawkmoth-disturbance extends');
+
+  step('"New run from this preset" of hawkmoth-disturbance');
+  await page.locator('a[data-new-run="hawkmoth-disturbance"]').click();
+  await page.waitForURL(/#\/new\?preset=hawkmoth-disturbance$/);
+  await field(page, '/simulation/blades').waitFor();
+  check((await page.locator('#preset').inputValue()) === 'hawkmoth-disturbance', 'the form has hawkmoth-disturbance selected');
+  step('the hinge and disturbance sections hold the preset values');
+  for (const s of ['hinge', 'disturbance'])
+    check(await page.locator(`#section-${s}`).isVisible(), `the ${s} section is not shown`);
+  const shown = {
+    '/hinge/model': [await field(page, '/hinge/model').inputValue(), '"torsional_spring"'],
+    '/hinge/stiffness_factor': [await field(page, '/hinge/stiffness_factor').inputValue(), '1'],
+    '/disturbance/magnitude_wing_weights': [await field(page, '/disturbance/magnitude_wing_weights').inputValue(), '150'],
+    '/disturbance/start_phase_cycle': [await field(page, '/disturbance/start_phase_cycle').inputValue(), '0.25'],
+  };
+  for (const [p, [got, want]] of Object.entries(shown)) check(got === want, `${p} should show ${want}, shows "${got}"`);
+  const dir = field(page, '/disturbance/direction');
+  check((await dir.count()) === 1, 'the oneOf /disturbance/direction (a name or a vector) has no field');
+  check((await dir.inputValue()) === 'down', `/disturbance/direction should show "down", shows "${await dir.inputValue()}"`);
+  await expectText(byId(page, 'f/disturbance/direction-help'), /down.*backward.*x, y, z/, 'the help of the direction');
+
+  step('a direction the schema refuses, then a vector, then back to a name');
+  await dir.fill('sideways');
+  await dir.dispatchEvent('change');
+  await expectText(byId(page, 'f/disturbance/direction-error'), /one of "down"/, 'the error next to the direction');
+  await dir.fill('0, 0, -1');
+  await dir.dispatchEvent('change');
+  await page.waitForFunction(() => document.querySelector('[data-pointer="/disturbance/direction"]')?.getAttribute('aria-invalid') === null, null, { timeout: 3000 }).catch(() => {
+    throw new Error('the vector direction 0, 0, -1 should be valid');
+  });
+  await page.locator('details.request > summary').click();
+  await expectText(page.locator('#request-body'), /"direction": \[\s*0,\s*0,\s*-1\s*\]/, 'the vector in the request body');
+  await dir.fill('down');
+  await dir.dispatchEvent('change');
+
+  step('small overrides, Check, submit');
+  await field(page, '/simulation/steps_per_cycle').fill(String(small.steps_per_cycle));
+  await field(page, '/simulation/blades').fill(String(small.blades));
+  await page.click('#check');
+  await expectText(page.locator('#form-status'), /valid/, 'the check result');
+  const posted = [];
+  page.on('request', (r) => {
+    if (r.method() === 'POST' && new URL(r.url()).pathname === '/v1/runs') posted.push(r.postDataJSON());
+  });
+  await page.click('#submit');
+  await page.waitForURL(/#\/runs\/\d+$/, { timeout: 10000 }).catch(async () => {
+    throw new Error(`the form did not go to the run page; error summary: ${await page.locator('#error-summary').textContent().catch(() => '')}`);
+  });
+  check(
+    posted.length === 1 && JSON.stringify(posted[0]) === JSON.stringify({ preset: 'hawkmoth-disturbance', simulation: { blades: 8, steps_per_cycle: 100 } }),
+    `the body should hold only the two changes on top of the preset, was ${JSON.stringify(posted)}`,
+  );
+
+  step('the disturbance run succeeds');
+  await expectText(page.locator('#run-status .badge'), /succeeded/, 'the run status', 20000);
+  step('the summary with units');
+  const units = {
+    disturbance_recovery_wingbeats: 'wingbeats',
+    disturbance_impulse_per_wing_N_s: 'N·s',
+    feathering_amplitude_deg: 'deg',
+    hinge_stiffness_N_m_per_rad: 'N·m/rad',
+  };
+  for (const [k, u] of Object.entries(units)) {
+    const row = page.locator(`#summary-table tr[data-key="${k}"]`);
+    await expectText(row.locator('td.unit'), new RegExp(`^${u}$`), `the unit of ${k}`);
+    await expectText(row.locator('td.num'), /^-?\d/, `the value of ${k}`);
+  }
+  await expectText(page.locator('#summary-table tr[data-key="disturbance_recovery_wingbeats"] th'), /^disturbance recovery/, 'the quantity of disturbance_recovery_wingbeats');
+  step('the recovery and feathering plots load');
+  await loadedPlots(page, ['recovery', 'feathering', 'hinge', 'disturbed_force']);
+
+  step('the blowfly-bending run: its spanwise_moment plot');
+  await page.goto(`${base}/#/runs/${bend.data.id}`);
+  await expectText(page.locator('#run-status .badge'), /succeeded/, 'the bending run status', 20000);
+  await loadedPlots(page, ['spanwise_moment', 'bending_moment']);
+  await expectText(page.locator('#summary-table tr[data-key="bending_max_sed_J_m3"] td.unit'), /^J\/m³$/, 'the unit of bending_max_sed_J_m3 (an energy density)');
+  await expectText(page.locator('#summary-table tr[data-key="bending_peak_root_moment_down_N_m"] td.unit'), /^N·m$/, 'the unit of bending_peak_root_moment_down_N_m');
+  step('the resolved spec of the bending run, from its result (which carries tables.spanwise_profiles)');
+  const result = await api(base, 'GET', `/v1/runs/${bend.data.id}/result`);
+  const sp = result.data?.tables?.spanwise_profiles;
+  check(sp?.rows > 0 && Object.keys(sp.columns ?? {}).length > 0, `the result of a bending run has tables.spanwise_profiles: ${Object.keys(result.data?.tables ?? {}).join(', ') || 'no tables'}`);
+  await page.locator('#resolved-spec > summary').click();
+  await expectText(page.locator('#resolved-spec pre.json'), /"bending": \{[\s\S]*"profile_bins": 10/, 'the resolved spec with its bending member');
+}
+
+/** the named plots of the run page are images that loaded (lazy ones scrolled to) */
+async function loadedPlots(page, names) {
+  await page.locator('#plots img.plot, #no-plots, #plots .notice').first().waitFor({ timeout: 10000 });
+  for (const name of names) {
+    const img = page.locator(`#plots img.plot[data-plot="${name}"]`);
+    if ((await img.count()) === 0) {
+      const all = await page.locator('#plots img.plot').evaluateAll((is) => is.map((i) => i.dataset.plot));
+      throw new Error(`no plot "${name}" on the run page; it has ${all.join(', ') || 'none'}: ${(await page.locator('#plots').textContent()).trim().slice(0, 200)}`);
+    }
+    await img.scrollIntoViewIfNeeded();
+    // loaded, or replaced by the page's "could not be loaded" notice
+    await page.waitForFunction((n) => {
+      const i = document.querySelector(`#plots img.plot[data-plot="${n}"]`);
+      return !i || (i.complete && i.naturalWidth > 0);
+    }, name, { timeout: 10000 }).catch(() => {});
+    const w = await img.evaluate((i) => i.naturalWidth, null, { timeout: 1000 }).catch(() => 0);
+    const alt = w > 0 ? await img.getAttribute('alt') : '';
+    check(w > 0, `the plot "${name}" did not load (naturalWidth 0)`);
+    check(alt && alt.length > 5, `the plot "${name}" has no alt text`);
+  }
 }

@@ -32,6 +32,12 @@ test('splitUnit: the unit suffix of summary keys', () => {
     weight_N: ['weight', 'N'],
     reversal_cycle: ['reversal', 'cycle'],
     time_limit_s: ['time limit', 's'],
+    eta_rate_deg_s: ['eta rate', 'deg/s'],
+    disturbance_impulse_per_wing_N_s: ['disturbance impulse per wing', 'N·s'],
+    disturbance_angular_impulse_N_m_s: ['disturbance angular impulse', 'N·m·s'],
+    bending_max_sed_J_m3: ['bending max sed', 'J/m³'],
+    disturbance_recovery_wingbeats: ['disturbance recovery', 'wingbeats'],
+    hinge_stiffness_N_m_per_rad: ['hinge stiffness', 'N·m/rad'],
     // no unit
     steps_per_cycle: ['steps per cycle', ''],
     r1_over_R: ['r1 over R', ''],
@@ -309,6 +315,30 @@ test('the repository run spec schema: every preset round-trips through the form 
   for (const p of ['/simulation/blades', '/simulation/steps_per_cycle', '/kinematics/frequency_hz', '/insect/body/hinge_right_m/1'])
     assert.ok(ps.has(p), p);
   assert.deepEqual(sf.validate(root, { simulation: { blades: 0 } }), [{ path: '/simulation/blades', message: 'must be at least 1' }]);
+});
+
+test('the repository run spec schema: /disturbance/direction, a name or a vector', { skip: !fs.existsSync(realSchema) }, () => {
+  const root = JSON.parse(fs.readFileSync(realSchema, 'utf8'));
+  const m = sf.buildModel(root, { disturbance: { direction: 'down' } });
+  const dir = sf.leaves(m).find((l) => l.pointer === '/disturbance/direction');
+  assert.ok(dir, 'the direction is a field');
+  assert.equal(dir.kind, 'name_or_numbers');
+  assert.deepEqual(dir.options, ['down', 'up', 'forward', 'backward']);
+  assert.equal(sf.toRaw(dir, 'down'), 'down');
+  assert.equal(sf.toRaw(dir, [0, 0, -1]), '0, 0, -1');
+  assert.deepEqual(sf.parseRaw(dir, ' up '), { value: 'up' });
+  assert.deepEqual(sf.parseRaw(dir, '0, 0.5, -1'), { value: [0, 0.5, -1] });
+  assert.deepEqual(sf.parseRaw(dir, '-1'), { value: [-1] });
+  assert.deepEqual(sf.parseRaw(dir, '0, x, 1'), { error: '"x" is not a number' });
+  assert.deepEqual(sf.parseRaw(dir, ''), { value: undefined });
+  const at = (raw) => sf.assemble(m, new Map([['/disturbance/direction', raw]])).value.disturbance;
+  assert.deepEqual(at('1, 0, 0'), { direction: [1, 0, 0] });
+  assert.deepEqual(at('down'), { direction: 'down' });
+  assert.deepEqual(sf.validate(root, { disturbance: { direction: [1, 0, 0] } }), []);
+  assert.deepEqual(sf.validate(root, { disturbance: { direction: 'sideways' } }), [
+    { path: '/disturbance/direction', message: 'must be one of "down", "up", "forward", "backward"' },
+  ]);
+  assert.deepEqual(sf.validate(root, { disturbance: { direction: [1, 0] } }), [{ path: '/disturbance/direction', message: 'needs at least 3 values' }]);
 });
 
 test('api: permanent refusals, Retry-After, abortable sleep', async () => {

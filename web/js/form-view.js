@@ -242,6 +242,7 @@ function leafField(n, options) {
   const { text, unit } = labelText(n);
   const s = n.schema ?? {};
   let control;
+  let datalist = null;
   const hints = [];
   switch (n.kind) {
     case 'number':
@@ -289,6 +290,16 @@ function leafField(n, options) {
       control.addEventListener('change', () => options.onChange?.(n.pointer));
       break;
     }
+    case 'name_or_numbers': {
+      const listId = `${id}-names`;
+      control = h('input', { type: 'text', id, name: n.pointer, 'data-pointer': n.pointer, list: listId, spellcheck: 'false', autocomplete: 'off', value: toRaw(n, n.value) });
+      const a = n.array ?? {};
+      const fixed = a.minItems !== undefined && a.minItems === a.maxItems && a.maxItems <= 4;
+      hints.push(`one of ${n.options.join(', ')}, or ${fixed ? `a vector ${['x', 'y', 'z', 'w'].slice(0, a.maxItems).join(', ')}` : 'numbers'} separated by commas`);
+      datalist = h('datalist', { id: listId }, n.options.map((o) => h('option', { value: o })));
+      control.addEventListener('change', () => options.onChange?.(n.pointer));
+      break;
+    }
     default: {
       const attrs = { id, name: n.pointer, 'data-pointer': n.pointer, maxlength: s.maxLength, autocomplete: 'off' };
       control = n.multiline ? h('textarea', { ...attrs, rows: '3' }) : h('input', { ...attrs, type: 'text' });
@@ -310,6 +321,7 @@ function leafField(n, options) {
     'div',
     { class: 'field-body' },
     control,
+    datalist,
     h('p', { class: 'help', id: `${id}-help` }, helpText),
     h('p', { class: 'field-error', id: `${id}-error`, hidden: true }),
   );

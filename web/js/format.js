@@ -5,6 +5,7 @@
 const UNIT_SYMBOLS = {
   W: 'W', N: 'N', J: 'J', m: 'm', s: 's', kg: 'kg', g: 'g', Pa: 'Pa', rad: 'rad',
   deg: 'deg', hz: 'Hz', Hz: 'Hz', m2: 'm²', m3: 'm³', cycle: 'cycle', K: 'K', V: 'V',
+  wingbeats: 'wingbeats',
 };
 // words that qualify the last unit of a "per" unit: _W_per_kg_body -> W/kg body
 const QUALIFIERS = new Set(['body', 'muscle', 'wing', 'wings']);
@@ -65,8 +66,9 @@ function formatRun(run) {
   const sym = run.map((t) => UNIT_SYMBOLS[t]);
   if (run.length === 2) {
     const [a, b] = run;
-    if (b === 's' && a !== 's') return `${sym[0]}/s`; // m_s, m2_s, rad_s
-    if (a === 'kg' && b === 'm3') return 'kg/m³';
+    // m_s, m2_s, rad_s, deg_s: rates; N_s (an impulse) stays N·s
+    if (b === 's' && ['m', 'm2', 'm3', 'rad', 'deg'].includes(a)) return `${sym[0]}/s`;
+    if (b === 'm3' && (a === 'kg' || a === 'J')) return `${sym[0]}/m³`; // densities: kg/m³, J/m³ (strain energy)
     if (a === 'kg' && b === 'm2') return 'kg·m²';
   }
   return sym.join('·');

@@ -101,6 +101,7 @@ function titleOf(key) {
  * Node: {kind, pointer, key, title, description, required, schema, value, ...}
  * kinds: object, union, number, integer, boolean, enum, string, vector (fixed-length
  * numbers, one input per element), numbers (comma-separated list), number_or_numbers,
+ * name_or_numbers (one of the names of an enum, or a comma-separated list),
  * passthrough (not editable here: kept as it is).
  */
 export function buildModel(root, value, options = {}) {
@@ -133,6 +134,10 @@ function node(root, schema0, value, pointer, key, required, skip, isRoot = false
         array: { ...arr, items: resolve(root, arr.items ?? {}) },
         value,
       };
+    // a name or a vector (/disturbance/direction: "down" or [x, y, z])
+    const names = alts.find((a) => Array.isArray(a.enum) && a.enum.every((x) => typeof x === 'string'));
+    if (names && arr && alts.length === 2)
+      return { ...base, kind: 'name_or_numbers', options: names.enum, array: { ...arr, items: resolve(root, arr.items ?? {}) }, value };
     return { ...base, kind: 'passthrough', value };
   }
   if (schema.enum) return { ...base, kind: 'enum', options: schema.enum, value };
@@ -247,6 +252,7 @@ export function toRaw(n, v) {
     case 'numbers':
       return Array.isArray(v) ? v.join(', ') : String(v);
     case 'number_or_numbers':
+    case 'name_or_numbers':
       return Array.isArray(v) ? v.join(', ') : String(v);
     case 'boolean':
       return Boolean(v);
@@ -273,6 +279,10 @@ export function parseRaw(n, raw) {
       if (!Number.isFinite(x)) return { error: 'must be a number' };
       return { value: x };
     }
+    case 'name_or_numbers':
+      // a number or a list: the vector; anything else: a name (the schema checks it)
+      if (!/^[-+.\d]/.test(text) && !/[,;]/.test(text)) return { value: text };
+      return parseRaw({ kind: 'numbers' }, text);
     case 'numbers':
     case 'number_or_numbers': {
       const parts = text.split(/[,;\s]+/).filter((s) => s !== '');

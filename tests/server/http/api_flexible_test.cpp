@@ -16,7 +16,7 @@ bool is_png(const std::string &b) {
   return b.size() > 8 && b.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
 }
 
-json hinge_base(const std::string &preset = "hawkmoth-forward-2.1") {
+json hinge_base(const std::string &preset = "hawkmoth-forward-0.0") {
   return {{"preset", preset},
           {"hinge", {{"model", "torsional_spring"}}},
           {"aero", {{"center_of_pressure", "whitney_wood2010"}}},
@@ -84,7 +84,7 @@ TEST_F(ApiFlexible, StiffnessSweepOverPresetsGivesTheFig13Table) {
 
 TEST_F(ApiFlexible, DisturbanceRunHasItsRecoveryAndPlots) {
   Client c = client();
-  json spec = hinge_base();
+  json spec = hinge_base("hawkmoth-forward-2.1");
   spec["disturbance"] = {{"direction", "down"}, {"cycles", 6}};
   const std::int64_t id = submit(c, spec);
   const json v = wait_terminal(c, id);
@@ -157,6 +157,12 @@ TEST_F(ApiFlexible, SpecsThatDoNotCombineAre422WithPointers) {
                           {{"type", "table"}, {"r_m", {0.001, 0.002}}, {"EI_N_m2", {1e-8, -1}}}}}}},
                       "/bending/stiffness/EI_N_m2/1"},
                  });
+  // sweeping /preset under a base preset that overrides another would drop those overrides
+  expect_problem(
+      c.post("/v1/sweeps",
+             {{"base", {{"preset", "hawkmoth-hinge"}}},
+              {"parameters", {{{"path", "/preset"}, {"values", {"hawkmoth-forward-0.9"}}}}}}),
+      422, "/base/preset");
 }
 
 } // namespace
