@@ -185,9 +185,9 @@ TEST(HingeRun, ReachesAPeriodicCycleInAtLeastFiveCycles) {
               num(r, "aero_power_mean_W") + num(r, "inertial_power_mean_W"), 1e-12);
   // the spring returns what it stores: its mean power over a periodic cycle is ~0
   EXPECT_LT(std::abs(num(r, "hinge_power_mean_W")), 1e-4 * num(r, "total_power_mean_W"));
-  for (const char *c : {"eta_rigid_deg", "right_hinge_torque_N_m", "hinge_elastic_energy_J",
-                        "hinge_power_W", "right_hinge_aero_torque_N_m", "right_eta_rate_deg_s",
-                        "right_hinge_motor_torque_N_m"})
+  for (const char *c :
+       {"eta_rigid_deg", "right_hinge_torque_N_m", "hinge_elastic_energy_J", "hinge_power_W",
+        "right_hinge_aero_torque_N_m", "right_eta_rate_deg_s", "right_hinge_motor_torque_N_m"})
     EXPECT_NO_THROW(r.series.column(c)) << c;
 }
 
