@@ -141,7 +141,20 @@ int main(int argc, char **argv) {
     const wb::RunConfig cfg = wb::load_config(spec, base_dir, sets);
     if (cmd == "validate") {
       std::cout << "valid: " << cfg.insect.wing.blades.size() << " blades, "
-                << cfg.sim.steps_per_cycle << " steps per cycle, " << cfg.sim.cycles << " cycles\n";
+                << cfg.sim.steps_per_cycle << " steps per cycle, ";
+      if (cfg.hinge.enabled)
+        std::cout << "passive feathering hinge until periodic (" << cfg.hinge.min_cycles << " to "
+                  << cfg.hinge.max_cycles << " cycles)"
+                  << (cfg.disturbance.enabled
+                          ? ", then " + std::to_string(cfg.disturbance.cycles) + " disturbed cycles"
+                          : std::string())
+                  << "\n";
+      else if (cfg.chordwise.enabled)
+        std::cout << "chordwise beam until the passive pitch is periodic ("
+                  << cfg.chordwise.min_cycles << " to " << cfg.chordwise.max_cycles << " cycles)\n";
+      else
+        std::cout << cfg.sim.cycles << (cfg.sim.cycles == 1 ? " cycle" : " cycles")
+                  << (cfg.bending.enabled ? ", then the spanwise bending analysis" : "") << "\n";
       return 0;
     }
     if (out_dir.empty()) {

@@ -60,9 +60,27 @@ const valijson::Schema &compiled_result_schema() {
 // The allowed values of the enum at a document pointer, found by walking the schema document
 // (properties, items, additionalProperties, $ref into #/definitions, oneOf/anyOf branches);
 // empty when the schema has no enum there.
-void collect_enum(const Json &root, const Json &node, std::vector<std::string> &out, int depth) {
+void collect_enum(const Json &root, const Json &node, std::vector<std::string> &out, int depth,
+                  std::string *other = nullptr) {
   if (depth > 8 || !node.is_object())
     return;
+  // a oneOf/anyOf branch that is not an enum: say what else the value may be
+  if (other && !node.contains("enum") && !node.contains("oneOf") && !node.contains("anyOf")) {
+    const Json *n = &node;
+    if (node.contains("$ref") && node["$ref"].is_string()) {
+      const std::string ref = node["$ref"].get<std::string>();
+      if (ref.rfind("#", 0) == 0 && root.contains(Json::json_pointer(ref.substr(1))))
+        n = &root.at(Json::json_pointer(ref.substr(1)));
+    }
+    if (n->contains("type") && (*n)["type"].is_string()) {
+      const std::string t = (*n)["type"].get<std::string>();
+      *other = t == "array" && n->contains("minItems") && n->contains("maxItems") &&
+                       (*n)["minItems"] == (*n)["maxItems"]
+                   ? "an array of " + (*n)["minItems"].dump() + " numbers"
+                   : "a value of type " + t;
+    }
+    return;
+  }
   if (node.contains("$ref") && node["$ref"].is_string()) {
     const std::string ref = node["$ref"].get<std::string>();
     if (ref.rfind("#", 0) == 0 && root.contains(Json::json_pointer(ref.substr(1))))
@@ -74,7 +92,7 @@ void collect_enum(const Json &root, const Json &node, std::vector<std::string> &
   for (const char *k : {"oneOf", "anyOf"})
     if (node.contains(k))
       for (const Json &b : node[k])
-        collect_enum(root, b, out, depth + 1);
+        collect_enum(root, b, out, depth + 1, other);
 }
 
 const Json *schema_at(const Json &root, const Json *node, const std::string &token, int depth = 0) {
@@ -111,14 +129,15 @@ std::string enum_message(const Json &schema_doc, const std::string &pointer) {
     pos = next + 1;
   }
   std::vector<std::string> values;
+  std::string other;
   if (node)
-    collect_enum(schema_doc, *node, values, 0);
+    collect_enum(schema_doc, *node, values, 0, &other);
   if (values.empty())
     return "is not one of the values the schema allows";
   std::string m = "must be one of";
   for (std::size_t i = 0; i < values.size(); ++i)
     m += (i ? ", " : " ") + values[i];
-  return m;
+  return other.empty() ? m : m + ", or " + other;
 }
 
 std::vector<Problem> problems_against(const valijson::Schema &schema, const Json &doc,
@@ -143,6 +162,19 @@ std::vector<Problem> problems_against(const valijson::Schema &schema, const Json
       what = schema_doc ? enum_message(*schema_doc, ptr) : "is not one of the allowed values";
     if (seen.insert(ptr + "|" + what).second)
       out.push_back({ptr, what});
+  }
+  // a oneOf of an enum and another form reports both branches' complaints at one pointer:
+  // the enum message (which names the other form too) is enough
+  std::set<std::string> enum_at;
+  for (const Problem &p : out)
+    if (p.message.rfind("must be one of", 0) == 0)
+      enum_at.insert(p.pointer);
+  if (!enum_at.empty()) {
+    std::vector<Problem> kept;
+    for (Problem &p : out)
+      if (!enum_at.count(p.pointer) || p.message.rfind("must be one of", 0) == 0)
+        kept.push_back(std::move(p));
+    out = std::move(kept);
   }
   if (out.empty())
     out.push_back({"", "document does not match its schema"});

@@ -109,6 +109,18 @@ TEST(FlexibleSpecs, ProblemsCarryPointers) {
   EXPECT_EQ(p[0].pointer, "/bending/stiffness/midpoint_mm");
 }
 
+TEST(FlexibleSpecs, NameOrVectorErrorSaysBothForms) {
+  // disturbance.direction is a oneOf of names and a 3-vector: one message at the pointer,
+  // naming both forms (not valijson's complaint about the other branch too)
+  for (const Json &bad : {Json("sideways"), Json::array({0, 0})}) {
+    const auto p =
+        problems_of({{"preset", "hawkmoth-hinge"}, {"disturbance", {{"direction", bad}}}});
+    ASSERT_EQ(p.size(), 1u) << bad.dump();
+    EXPECT_EQ(p[0].pointer, "/disturbance/direction");
+    EXPECT_EQ(p[0].message, "must be one of down, up, forward, backward, or an array of 3 numbers");
+  }
+}
+
 TEST(BendingRun, AddsBendingColumnsSummaryAndProfiles) {
   const RunConfig cfg = load_config({{"preset", "blowfly-bending"}}, "");
   const RunResult r = run_spec(cfg);
