@@ -1,5 +1,6 @@
 #include "report/run_plots.hpp"
 
+#include "core/text.hpp"
 #include "render/gl_context.hpp"
 #include "render/plots.hpp"
 #include "render/renderer.hpp"
@@ -201,11 +202,7 @@ std::vector<std::pair<double, double>> downstroke_of(const std::vector<double> &
   return out;
 }
 
-std::string plain(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
+std::string plain(double v) { return number_text(v); }
 
 std::string footnote_of(const Json &result, const PlotOptions &opt) {
   std::string s = opt.footnote;

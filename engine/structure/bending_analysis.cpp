@@ -1,5 +1,7 @@
 #include "structure/bending_analysis.hpp"
 
+#include "core/text.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -8,11 +10,7 @@
 namespace wb {
 namespace {
 
-std::string num(Real v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+std::string num(Real v) { return number_text(v); }
 
 // weighted mean of v (or of |v|) with weights w
 Real mean_over(const std::vector<Real> &v, const std::vector<Real> &w, bool absolute) {

@@ -1,5 +1,7 @@
 #include "structure/spanwise_bending.hpp"
 
+#include "core/text.hpp"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -9,11 +11,7 @@
 namespace wb {
 namespace {
 
-std::string num(Real v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+std::string num(Real v) { return number_text(v); }
 
 } // namespace
 

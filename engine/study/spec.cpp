@@ -1,5 +1,6 @@
 #include "study/spec.hpp"
 
+#include "core/text.hpp"
 #include "study/embedded.hpp"
 
 #include "energetics/power.hpp"
@@ -18,11 +19,7 @@ namespace wb {
 namespace {
 
 // a number as a person writes it (6 significant digits)
-std::string fmt(double x) {
-  std::ostringstream os;
-  os << x;
-  return os.str();
-}
+std::string fmt(double x) { return number_text(x); }
 
 // valijson context ["<root>", "[insect]", "[0]"] -> "/insect/0"
 std::string to_pointer(const std::vector<std::string> &ctx) {
