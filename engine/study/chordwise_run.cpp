@@ -48,7 +48,7 @@ RunResult run_chordwise(const RunConfig &cfg, const RunControl &control) {
                     c_pp = add_column(ts, "passive_pitch_deg", "deg", rows),
                     c_ppl = add_column(ts, "left_passive_pitch_deg", "deg", rows),
                     c_te = add_column(ts, "te_deflection_over_chord", "-", rows);
-  std::vector<Real> prev(rows, 0.0), now(rows, 0.0);
+  PeriodicityCheck periodicity(1, rows); // the right wing's passive pitch
   Real change = std::numeric_limits<Real>::infinity();
   int cycles = 0;
   bool periodic = false;
@@ -70,7 +70,7 @@ RunResult run_chordwise(const RunConfig &cfg, const RunControl &control) {
       ts.columns[c_pp][row] = o.passive_pitch_rad[0] * kRadToDeg;
       ts.columns[c_ppl][row] = o.passive_pitch_rad[1] * kRadToDeg;
       ts.columns[c_te][row] = o.te_deflection_over_chord[0];
-      now[row] = o.passive_pitch_rad[0];
+      periodicity.record(0, row, o.passive_pitch_rad[0]);
       if (std::abs(o.te_deflection_over_chord[0]) > 1.0)
         return fail(RunStatus::kFailed,
                     "the chord bent by more than its length (v_TE / c = " +
@@ -79,13 +79,8 @@ RunResult run_chordwise(const RunConfig &cfg, const RunControl &control) {
                         " s): outside the linear beam's range; stiffen the wing (a larger "
                         "youngs_modulus_Pa or thickness_over_chord, a smaller frequency_ratio)");
     }
-    ++cycles;
-    if (cycles > 1) {
-      change = 0;
-      for (std::size_t i = 0; i < rows; ++i)
-        change = std::max(change, std::abs(now[i] - prev[i]));
-    }
-    std::swap(now, prev);
+    change = periodicity.end_cycle();
+    cycles = periodicity.cycles();
     if (control.progress)
       control.progress(
           std::min(0.99, static_cast<double>(cycles) / std::max(cc.min_cycles, 10)),

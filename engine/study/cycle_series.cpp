@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <span>
 
 namespace wb {
@@ -211,6 +212,18 @@ Real stroke_amplitude_rad(const RunConfig &cfg) {
     hi = std::max(hi, v);
   }
   return hi - lo;
+}
+
+Real PeriodicityCheck::end_cycle() {
+  Real change = std::numeric_limits<Real>::infinity();
+  if (++cycles_ > 1) {
+    change = 0;
+    for (std::size_t s = 0; s < now_.size(); ++s)
+      for (std::size_t i = 0; i < now_[s].size(); ++i)
+        change = std::max(change, std::abs(now_[s][i] - prev_[s][i]));
+  }
+  std::swap(now_, prev_);
+  return change;
 }
 
 RunResult &finish_run(RunResult &res, Json summary, std::chrono::steady_clock::time_point t0,

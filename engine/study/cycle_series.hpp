@@ -5,6 +5,7 @@
 #include "study/run.hpp"
 
 #include <chrono>
+#include <vector>
 
 namespace wb {
 
@@ -26,6 +27,22 @@ Json standard_summary(const RunConfig &cfg, const TimeSeries &ts, std::size_t fi
                       Real amplitude_rad);
 // kFailed with a reason when a number of the summary is not finite.
 bool summary_finite(const Json &s, std::string &why);
+// Cycle-to-cycle periodicity of sampled signals (the hinge's and the chordwise beam's runs):
+// record each signal at each row of a cycle, then end_cycle() gives the largest change at any
+// row from the previous cycle (infinity after the first cycle).
+class PeriodicityCheck {
+public:
+  PeriodicityCheck(std::size_t signals, std::size_t rows)
+      : now_(signals, std::vector<Real>(rows, 0.0)), prev_(now_) {}
+  void record(std::size_t signal, std::size_t row, Real v) { now_[signal][row] = v; }
+  Real end_cycle();
+  int cycles() const { return cycles_; }
+
+private:
+  std::vector<std::vector<Real>> now_, prev_;
+  int cycles_ = 0;
+};
+
 // The end of every run kind: the summary (the run fails when one of its numbers is not finite),
 // the wall time since t0 and the final progress report. Returns res.
 RunResult &finish_run(RunResult &res, Json summary, std::chrono::steady_clock::time_point t0,

@@ -96,9 +96,7 @@ RunResult run_feathering_hinge(const RunConfig &cfg, const RunControl &control) 
   TimeSeries cycle; // the latest complete cycle
   const std::size_t first = add_standard_columns(cycle, rows);
   const HingeColumns hcols(cycle, rows);
-  std::vector<Real> eta_prev[2], eta_now[2];
-  for (int s = 0; s < 2; ++s)
-    eta_prev[s].assign(rows, 0.0), eta_now[s].assign(rows, 0.0);
+  PeriodicityCheck periodicity(2, rows); // eta of both wings
   const bool disturbed = dcfg.enabled;
   const double phase_share = disturbed ? 0.5 : 1.0; // progress share of the periodic phase
   long long balance_evals = 0, steps_done = 0;
@@ -113,21 +111,15 @@ RunResult run_feathering_hinge(const RunConfig &cfg, const RunControl &control) 
                     "cancelled in cycle " + std::to_string(cycles_done + 1) + " of the hinge run");
       const std::size_t row = static_cast<std::size_t>(k);
       record_step(cycle, first, hcols, row, hinge, R);
-      eta_now[0][row] = hinge.eta(Side::kRight).v;
-      eta_now[1][row] = hinge.eta(Side::kLeft).v;
+      periodicity.record(0, row, hinge.eta(Side::kRight).v);
+      periodicity.record(1, row, hinge.eta(Side::kLeft).v);
       if (!hinge.step())
         return fail(RunStatus::kFailed, hinge.failure());
       balance_evals += hinge.last_iterations();
       ++steps_done;
     }
-    ++cycles_done;
-    if (cycles_done > 1) {
-      change = 0;
-      for (int s = 0; s < 2; ++s)
-        for (std::size_t i = 0; i < rows; ++i)
-          change = std::max(change, std::abs(eta_now[s][i] - eta_prev[s][i]));
-    }
-    std::swap(eta_now, eta_prev);
+    change = periodicity.end_cycle();
+    cycles_done = periodicity.cycles();
     if (control.progress)
       control.progress(
           phase_share *
