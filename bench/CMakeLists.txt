@@ -2,6 +2,8 @@
 find_package(benchmark REQUIRED)
 
 add_executable(wb_bench bench_blade_element.cpp)
+target_sources(wb_bench PRIVATE bench_control.cpp) # seed 003 pitch control (docs/CONTROL.md)
+target_sources(wb_bench PRIVATE bench_flight.cpp) # trim, derivatives, free flight (docs/FLIGHT.md)
 target_link_libraries(wb_bench PRIVATE wb_study benchmark::benchmark wb_warnings)
 
 # wb_load: HTTP load test of wingbeat-server (bench/load.sh)

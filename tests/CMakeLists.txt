@@ -1,4 +1,9 @@
 # One GoogleTest executable per folder (tests/<layer>/*_test.cpp mirrors engine/<layer>/).
+# Unity builds: each test executable compiles as a few translation units, so GoogleTest,
+# nlohmann-json and cpp-httplib are parsed once per batch rather than once per file (the
+# suite's build time is most of its 20-minute budget; docs/PERFORMANCE.md "Build").
+set(CMAKE_UNITY_BUILD ON)
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 16)
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -11,7 +16,7 @@ target_include_directories(wb_validation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(validation_report validation/report_main.cpp)
 target_link_libraries(validation_report PRIVATE wb_validation wb_warnings)
 
-foreach(dir core model kinematics aero structure fsi energetics study render report validation cli)
+foreach(dir core model kinematics aero structure fsi flight energetics study render report validation cli)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
   if(srcs)
     add_executable(test_${dir} ${srcs})
@@ -38,7 +43,8 @@ foreach(dir queue http resilience)
     add_executable(test_server_${dir} ${srcs})
     target_link_libraries(test_server_${dir} PRIVATE wbs_workers GTest::gtest GTest::gtest_main
       wb_warnings)
-    target_include_directories(test_server_${dir} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
+    target_include_directories(test_server_${dir} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server
+      ${CMAKE_CURRENT_SOURCE_DIR})
     target_include_directories(test_server_${dir} SYSTEM PRIVATE ${WB_HTTPLIB_INCLUDE})
     target_compile_definitions(test_server_${dir} PRIVATE
       WB_SERVER_PATH="$<TARGET_FILE:wingbeat-server>"

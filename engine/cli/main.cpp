@@ -142,7 +142,23 @@ int main(int argc, char **argv) {
     if (cmd == "validate") {
       std::cout << "valid: " << cfg.insect.wing.blades.size() << " blades, "
                 << cfg.sim.steps_per_cycle << " steps per cycle, ";
-      if (cfg.hinge.enabled)
+      if (cfg.flight.enabled) {
+        const auto &f = cfg.flight;
+        std::cout << (f.trim_first ? "trim, then " : "no trim, then ")
+                  << (f.analysis == wb::FlightConfig::Analysis::kTrim ? "the trimmed state"
+                      : f.analysis == wb::FlightConfig::Analysis::kStability
+                          ? "stability derivatives, A, B and modes"
+                          : std::to_string(f.cycles) + " wingbeats of " +
+                                (f.six_dof ? "six-degree-of-freedom" : "longitudinal") +
+                                " free flight")
+                  << " (" << f.samples_per_cycle << " samples per cycle average)\n";
+      } else if (cfg.control.enabled) {
+        static const char *kinds[] = {"eigen-analysis and stability map", "delay map",
+                                      "delayed response", "gain fit", "passive coefficients"};
+        std::cout << "seed 003 pitch model: " << kinds[static_cast<int>(cfg.control.analysis)]
+                  << (cfg.control.passive_measured ? ", passive coefficients measured" : "")
+                  << "\n";
+      } else if (cfg.hinge.enabled)
         std::cout << "passive feathering hinge until periodic (" << cfg.hinge.min_cycles << " to "
                   << cfg.hinge.max_cycles << " cycles)"
                   << (cfg.disturbance.enabled

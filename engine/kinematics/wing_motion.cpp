@@ -21,7 +21,22 @@ Vec3 WingState::to_frame(Frame f, const Vec3 &v) const {
 WingMotion::WingMotion(WingAngles angles, BodyMotion body, Vec3 hinge_right_body_m)
     : angles_(std::move(angles)), body_(std::move(body)), hinge_right_(hinge_right_body_m) {}
 
+BodyPose WingMotion::prescribed_pose(Real t) const {
+  BodyPose p;
+  const Real chi = body_.body_angle_rad + body_.pitch_rate_rad_s * t;
+  p.R_GB = rot_y(-chi);
+  p.position_m = body_.velocity_m_s * t;
+  p.velocity_m_s = body_.velocity_m_s;
+  p.omega_rad_s = Vec3(0, -body_.pitch_rate_rad_s, 0); // nose up is about -y (y is left)
+  p.wind_m_s = body_.wind_m_s;
+  return p;
+}
+
 void WingMotion::state(Real t, Side side, WingState &s) const {
+  state(t, side, prescribed_pose(t), s);
+}
+
+void WingMotion::state(Real t, Side side, const BodyPose &pose, WingState &s) const {
   s.t_s = t;
   s.side = side;
   s.hand = side == Side::kRight ? 1.0 : -1.0;
@@ -54,25 +69,24 @@ void WingMotion::state(Real t, Side side, WingState &s) const {
   s.omega_S = wS;
   s.alpha_S = aS;
 
-  const Real chi = body_.body_angle_rad + body_.pitch_rate_rad_s * t;
-  s.R_GB = rot_y(-chi);
+  s.R_GB = pose.R_GB;
   s.R_GS = s.R_GB * rot_y(body_.stroke_plane_body_rad);
   s.R_GW = s.R_GS * R_SW;
   s.e_c = s.R_GS * ec;
   s.e_s = s.R_GS * es;
   s.e_n = s.hand * s.e_s.cross(s.e_c);
 
-  s.omega_body = Vec3(0, -body_.pitch_rate_rad_s, 0); // nose up is about -y (y is left)
+  s.omega_body = pose.omega_rad_s;
   const Vec3 wflapG = s.R_GS * wS;
   s.omega_flap = wflapG;
   s.omega = s.omega_body + wflapG;
-  s.alpha = s.R_GS * aS + s.omega_body.cross(wflapG); // body rate is constant
+  s.alpha = s.R_GS * aS + s.omega_body.cross(wflapG); // body angular acceleration excluded
 
-  s.body_pos = body_.velocity_m_s * t;
-  s.wind = body_.wind_m_s;
+  s.body_pos = pose.position_m;
+  s.wind = pose.wind_m_s;
   const Vec3 h = s.R_GB * hinge;
   s.hinge_pos = s.body_pos + h;
-  s.hinge_vel = body_.velocity_m_s + s.omega_body.cross(h);
+  s.hinge_vel = pose.velocity_m_s + s.omega_body.cross(h);
   s.hinge_acc = s.omega_body.cross(s.omega_body.cross(h));
 }
 

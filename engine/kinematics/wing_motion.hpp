@@ -27,6 +27,18 @@ struct BodyMotion {
   Vec3 wind_m_s = Vec3::Zero();     // free-stream air velocity in G, uniform and steady
 };
 
+// The body's instantaneous pose and rates, for free flight (flight/rigid_body): the wings'
+// motion relative to the body is the prescribed one, the body's comes from the integrator.
+// Body accelerations are not part of it: the wing state is the one with the body's linear and
+// angular acceleration zero (the flight equations carry those terms themselves).
+struct BodyPose {
+  Mat3 R_GB = Mat3::Identity();     // body -> global rotation
+  Vec3 position_m = Vec3::Zero();   // centre of mass in G [m]
+  Vec3 velocity_m_s = Vec3::Zero(); // centre-of-mass velocity in G [m/s]
+  Vec3 omega_rad_s = Vec3::Zero();  // body angular velocity in G [rad/s]
+  Vec3 wind_m_s = Vec3::Zero();     // free-stream air velocity in G [m/s]
+};
+
 // Everything about one wing at one instant, in the global frame unless named otherwise.
 struct WingState {
   Real t_s = 0;
@@ -61,6 +73,11 @@ public:
   WingMotion(WingAngles angles, BodyMotion body, Vec3 hinge_right_body_m);
   // fills `out` (no allocation); t in s
   void state(Real t_s, Side side, WingState &out) const;
+  // the same with the body at `pose` instead of the prescribed BodyMotion (free flight)
+  void state(Real t_s, Side side, const BodyPose &pose, WingState &out) const;
+  // the pose the prescribed BodyMotion gives at t
+  BodyPose prescribed_pose(Real t_s) const;
+  Real stroke_plane_body_rad() const { return body_.stroke_plane_body_rad; }
   const BodyMotion &body() const { return body_; }
 
 private:

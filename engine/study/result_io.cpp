@@ -21,16 +21,18 @@ std::string spec_hash(const Json &spec) {
 Json result_document(const RunConfig &cfg, const RunResult &res) {
   Json doc;
   doc["kind"] = "wingbeat.result";
-  doc["metadata"] = {{"engine", "wingbeat"},
-                     {"engine_version", kEngineVersion},
-                     {"model", cfg.hinge.enabled
-                                   ? "quasi-steady blade element, passive feathering hinge"
-                                   : "quasi-steady blade element"},
-                     {"spec_hash", spec_hash(cfg.spec)},
-                     {"spec_hash_algorithm", "fnv1a64"},
-                     {"wall_time_s", res.wall_time_s},
-                     {"element_evaluations", res.element_evaluations},
-                     {"convention", to_string(cfg.convention)}};
+  doc["metadata"] = {
+      {"engine", "wingbeat"},
+      {"engine_version", kEngineVersion},
+      {"model", cfg.hinge.enabled     ? "quasi-steady blade element, passive feathering hinge"
+                : cfg.flight.enabled  ? "quasi-steady blade element, rigid-body flight dynamics"
+                : cfg.control.enabled ? "seed 003 linear pitch model (eqs. 13-23)"
+                                      : "quasi-steady blade element"},
+      {"spec_hash", spec_hash(cfg.spec)},
+      {"spec_hash_algorithm", "fnv1a64"},
+      {"wall_time_s", res.wall_time_s},
+      {"element_evaluations", res.element_evaluations},
+      {"convention", to_string(cfg.convention)}};
   doc["status"] = res.status == RunStatus::kSucceeded   ? "succeeded"
                   : res.status == RunStatus::kCancelled ? "cancelled"
                                                         : "failed";
@@ -38,6 +40,8 @@ Json result_document(const RunConfig &cfg, const RunResult &res) {
     doc["error"] = res.error;
   doc["spec"] = cfg.spec;
   doc["summary"] = res.summary;
+  if (!res.analysis.is_null())
+    doc["analysis"] = res.analysis;
   if (cfg.sim.time_series && res.series.rows() > 0) {
     Json cols = Json::object();
     for (std::size_t i = 0; i < res.series.names.size(); ++i)
@@ -109,6 +113,27 @@ void print_summary(const RunConfig &cfg, const RunResult &res, std::ostream &out
     out << buf;
   };
   out << "wingbeat " << kEngineVersion << " - " << cfg.spec.value("name", cfg.insect.name) << "\n";
+  if (!res.analysis.is_null()) {
+    // flight and control runs: the analysis and its headline numbers (all in result.json)
+    out << "  " << res.analysis.value("kind", std::string()) << " analysis, "
+        << std::setprecision(3) << res.wall_time_s * 1e3 << " ms\n";
+    line("trimmed stroke amplitude", "trim_stroke_amplitude_deg", 1, "deg");
+    line("trimmed stroke-plane angle (to the body)", "trim_stroke_plane_deg", 1, "deg");
+    line("trimmed stroke offset", "trim_stroke_offset_deg", 1, "deg");
+    line("least stable longitudinal real part", "longitudinal_max_real_per_s", 1, "1/s");
+    line("least stable lateral real part", "lateral_max_real_per_s", 1, "1/s");
+    line("closed loop: largest real part", "closed_loop_max_real_per_s", 1, "1/s");
+    line("open loop: largest real part", "open_loop_max_real_per_s", 1, "1/s");
+    line("delay tolerance, pitch angle", "delay_tolerance_tau_theta_cycles", 1, "wingbeats");
+    line("delay tolerance, pitch rate", "delay_tolerance_tau_thetadot_cycles", 1, "wingbeats");
+    line("RMS pitch error (eq. 23)", "rms_pitch_error_deg", 1, "deg");
+    line("passive X_xdot", "X_xdot_N_s_per_m", 1e3, "mN s/m");
+    line("passive K_xdot_theta", "K_xdot_theta_N_s", 1e3, "mN s");
+    line("passive M_thetadot", "M_thetadot_N_m_s_per_rad", 1e6, "uN m s/rad");
+    line("fitted K_theta", "K_theta_fit", 1e6, "uN m/rad");
+    line("free flight: largest pitch change", "free_flight_max_pitch_change_deg", 1, "deg");
+    return;
+  }
   out << "  " << s.value("blades", 0) << " blades x " << s.value("steps_per_cycle", 0)
       << " steps x " << s.value("cycles", 0) << " cycles, " << std::setprecision(3)
       << res.wall_time_s * 1e3 << " ms\n";

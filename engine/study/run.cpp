@@ -1,4 +1,5 @@
 #include "study/run.hpp"
+#include "study/flight_run.hpp"
 
 #include "study/bending_run.hpp"
 #include "study/chordwise_run.hpp"
@@ -146,7 +147,34 @@ WorkEstimate estimate_work(const RunConfig &cfg) {
   const double per_cycle =
       2.0 * static_cast<double>(cfg.insect.wing.blades.size()) * cfg.sim.steps_per_cycle;
   WorkEstimate w;
-  if (cfg.chordwise.enabled) {
+  const double per_average =
+      2.0 * static_cast<double>(cfg.insect.wing.blades.size()) *
+      (cfg.flight.enabled ? cfg.flight.samples_per_cycle : cfg.control.samples_per_cycle);
+  if (cfg.flight.enabled) {
+    // trim: (2 x controls + 1) averages per iteration; stability: 12 per step fraction (the
+    // step study's and the nominal) and 2 per control of B; free flight: 4 RK4 stages a step
+    const FlightConfig &fc = cfg.flight;
+    const double controls =
+        fc.trim.variables.empty() ? 3.0 : static_cast<double>(fc.trim.variables.size());
+    const double trim = fc.trim_first ? (2 * controls + 1) * (fc.trim.max_iterations + 1) : 0;
+    const double typical_trim = fc.trim_first ? (2 * controls + 1) * 8 : 0;
+    double rest = 0;
+    if (fc.analysis == FlightConfig::Analysis::kStability)
+      rest = per_average * (12.0 * (1 + static_cast<double>(fc.stability.step_study.size())) +
+                            2.0 * static_cast<double>(fc.stability.controls.size()));
+    else if (fc.analysis == FlightConfig::Analysis::kFreeFlight)
+      rest = 4 * per_cycle * fc.cycles;
+    w.pass = per_average * typical_trim + rest;
+    w.total = per_average * trim + rest;
+  } else if (cfg.control.enabled) {
+    const ControlConfig &cc = cfg.control;
+    w.pass = w.total =
+        cc.passive_measured
+            ? per_average *
+                  static_cast<double>(cc.advance_ratios.size() +
+                                      cc.pitch_rates_deg_per_stroke.size() + cc.psi_add_deg.size())
+            : 0;
+  } else if (cfg.chordwise.enabled) {
     w.pass = w.total = per_cycle * cfg.chordwise.max_cycles;
   } else if (cfg.hinge.enabled) {
     // cycles until periodic (at most max_cycles), the disturbed cycles, and tight coupling's
@@ -163,6 +191,10 @@ WorkEstimate estimate_work(const RunConfig &cfg) {
 }
 
 RunResult run_spec(const RunConfig &cfg, const RunControl &control) {
+  if (cfg.flight.enabled)
+    return run_flight(cfg, control);
+  if (cfg.control.enabled)
+    return run_control(cfg, control);
   if (cfg.hinge.enabled)
     return run_feathering_hinge(cfg, control);
   if (cfg.bending.enabled)

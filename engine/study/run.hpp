@@ -36,6 +36,9 @@ struct RunResult {
   std::string series_note; // what the rows of `series` are, when not the last cycle
   // further tables by name (the spanwise profiles of a bending analysis), same layout
   std::map<std::string, TimeSeries> tables;
+  // structured results of the analyses (flight and control runs: matrices, modes, maps as
+  // grids, fits); null for the other run kinds
+  Json analysis;
   double wall_time_s = 0;
   long long element_evaluations = 0; // blade-element evaluations (both wings, all steps)
 };

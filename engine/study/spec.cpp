@@ -2,6 +2,7 @@
 
 #include "core/text.hpp"
 #include "study/embedded.hpp"
+#include "study/spec_reader.hpp"
 
 #include "energetics/power.hpp"
 
@@ -177,80 +178,6 @@ std::vector<Problem> problems_against(const valijson::Schema &schema, const Json
     out.push_back({"", "document does not match its schema"});
   return out;
 }
-
-// Collects problems while reading a resolved spec.
-class Reader {
-public:
-  explicit Reader(const Json &doc) : doc_(doc) {}
-  std::vector<Problem> problems;
-
-  bool has(const std::string &ptr) const { return doc_.contains(Json::json_pointer(ptr)); }
-  const Json *get(const std::string &ptr) const {
-    const Json::json_pointer p(ptr);
-    return doc_.contains(p) ? &doc_.at(p) : nullptr;
-  }
-  void fail(const std::string &ptr, const std::string &msg) { problems.push_back({ptr, msg}); }
-
-  Real num(const std::string &ptr) {
-    const Json *v = get(ptr);
-    if (!v) {
-      fail(ptr, "required value is missing (give it or name a preset that has it)");
-      return 0;
-    }
-    if (!v->is_number()) {
-      fail(ptr, "must be a number");
-      return 0;
-    }
-    const Real x = v->get<Real>();
-    if (!std::isfinite(x))
-      fail(ptr, "must be finite");
-    return x;
-  }
-  Real num_or(const std::string &ptr, Real def) { return has(ptr) ? num(ptr) : def; }
-  std::string str_or(const std::string &ptr, const std::string &def) {
-    const Json *v = get(ptr);
-    return (v && v->is_string()) ? v->get<std::string>() : def;
-  }
-  bool bool_or(const std::string &ptr, bool def) {
-    const Json *v = get(ptr);
-    return (v && v->is_boolean()) ? v->get<bool>() : def;
-  }
-  std::vector<Real> nums(const std::string &ptr, bool required = true) {
-    const Json *v = get(ptr);
-    std::vector<Real> out;
-    if (!v) {
-      if (required)
-        fail(ptr, "required array is missing");
-      return out;
-    }
-    if (!v->is_array()) {
-      fail(ptr, "must be an array of numbers");
-      return out;
-    }
-    for (std::size_t i = 0; i < v->size(); ++i) {
-      if (!(*v)[i].is_number()) {
-        fail(ptr + "/" + std::to_string(i), "must be a number");
-        out.push_back(0);
-      } else {
-        out.push_back((*v)[i].get<Real>());
-      }
-    }
-    return out;
-  }
-  Vec3 vec3_or(const std::string &ptr, const Vec3 &def) {
-    if (!has(ptr))
-      return def;
-    const auto v = nums(ptr);
-    if (v.size() != 3) {
-      fail(ptr, "must have 3 components");
-      return def;
-    }
-    return {v[0], v[1], v[2]};
-  }
-
-private:
-  const Json &doc_;
-};
 
 std::vector<std::string> split_csv_line(const std::string &line) {
   std::vector<std::string> out;
@@ -943,6 +870,8 @@ RunConfig build_config(const Json &resolved, const std::filesystem::path &base_d
   read_disturbance(rd, cfg);
   read_bending(rd, cfg);
   read_chordwise(rd, cfg);
+  read_flight(rd, cfg);
+  read_control(rd, cfg, base_dir);
   if (cfg.hinge.enabled) {
     const int cycles =
         cfg.hinge.max_cycles + (cfg.disturbance.enabled ? cfg.disturbance.cycles : 0);

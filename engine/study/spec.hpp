@@ -5,6 +5,9 @@
 // span, masses, limits), every problem reported with its JSON pointer.
 #include "aero/blade_element.hpp"
 #include "core/error.hpp"
+#include "flight/pitch_control.hpp"
+#include "flight/stability.hpp"
+#include "flight/trim.hpp"
 #include "fsi/chordwise_blade_element.hpp"
 #include "fsi/feathering_hinge.hpp"
 #include "kinematics/conventions.hpp"
@@ -77,6 +80,49 @@ struct ChordwiseConfig {
   Real periodic_tolerance_rad = 0.01 * kDegToRad;
 };
 
+// /flight: rigid-body flight dynamics on the quasi-steady model (engine/flight, docs/FLIGHT.md)
+struct FlightConfig {
+  enum class Analysis { kTrim, kStability, kFreeFlight };
+  bool enabled = false;
+  Analysis analysis = Analysis::kStability;
+  bool trim_first = true; // trim before the stability analysis or the release
+  TrimOptions trim;
+  int samples_per_cycle = 1000; // of the cycle averages
+  StabilityOptions stability;   // derivative step, step study, lateral, B columns
+  Mat3 body_inertia_kg_m2 = Mat3::Zero();
+  // free flight (released from the trimmed state plus a perturbation)
+  bool six_dof = false;
+  int cycles = 10;        // steps per cycle: /simulation/steps_per_cycle
+  BodyRates perturbation; // added to the trimmed state, flight-dynamics body axes
+  Real pitch_perturbation_rad = 0;
+};
+
+// /control: seed 003 closed-loop pitch control (flight/pitch_control, docs/CONTROL.md)
+struct ControlConfig {
+  enum class Analysis { kLinear, kDelayMap, kDelayedResponse, kFit, kPassive };
+  bool enabled = false;
+  Analysis analysis = Analysis::kLinear;
+  PitchModel model; // body, passive coefficients and K_theta, SI (active parts: see below)
+  PitchScales scales;
+  // gains as given: totals K_xdot = X_xdot + K_xdot^a and K_thetadot = M_thetadot + K_thetadot^a
+  // (seed 003 eqs. 15-16; its fits give totals), or the active parts when gains_are_totals is
+  // false; the active parts follow once the passive coefficients are known (given or measured)
+  Real total_K_xdot_N_s_m = 0, total_K_thetadot_N_m_s = 0;
+  bool gains_are_totals = true;
+  bool passive_measured = false; // passive coefficients from the aerodynamic model
+  std::vector<Real> map_K_theta_plus, map_K_thetadot_plus; // stability map axes
+  Real tau_theta_cycles = 0, tau_thetadot_cycles = 0;      // delayed response and fit
+  DelayMapOptions delay_map;
+  PitchDisturbance disturbance;
+  DelayedSimOptions sim;
+  PitchTrajectory trajectory; // fit
+  // passive measurement sweeps (seed 003 Figs. 9-10)
+  std::vector<Real> advance_ratios{-0.3, -0.2, -0.1, 0, 0.1, 0.2, 0.3};
+  std::vector<Real> pitch_rates_deg_per_stroke{-30, -20, -10, 0, 10, 20, 30};
+  std::vector<Real> psi_add_deg{-12, -8, -4, 0, 4, 8, 12};
+  int samples_per_cycle = 1000;
+};
+
 struct RunConfig {
   Json spec;         // the resolved spec (preset merged with the overrides)
   Insect insect;     // morphology with the blades actually used
@@ -92,6 +138,8 @@ struct RunConfig {
   DisturbanceConfig disturbance;
   BendingConfig bending;
   ChordwiseConfig chordwise;
+  FlightConfig flight;
+  ControlConfig control;
 };
 
 // id -> preset document (embedded at build time from engine/study/presets/*.json)

@@ -1,6 +1,7 @@
 // Stroke programs: analytic first and second derivatives against central finite differences
 // for every program type, and the documented shape properties of each program.
 #include "kinematics/angle_program.hpp"
+#include "support/common.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +15,7 @@
 namespace wb {
 namespace {
 
-constexpr Real kGolden = 0.6180339887498949; // irrational sample offset
+using wbtest::kGolden;
 
 Real frac1(Real x) { return x - std::floor(x); }
 

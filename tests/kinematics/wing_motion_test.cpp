@@ -2,6 +2,7 @@
 // angular velocity and acceleration against finite differences of R_GW, point kinematics
 // against finite differences of the point position, stroke-plane tilt and frame changes.
 #include "kinematics/wing_motion.hpp"
+#include "support/common.hpp"
 
 #include "core/rotation.hpp"
 
@@ -14,7 +15,7 @@
 namespace wb {
 namespace {
 
-constexpr Real kGolden = 0.6180339887498949;
+using wbtest::kGolden;
 const Eigen::DiagonalMatrix<Real, 3> kMirror(1, -1, 1);
 
 AngleProgramPtr constant(Real v) { return std::make_shared<ConstantProgram>(v); }

@@ -1,6 +1,7 @@
 // The plot kinds as Figures (render/plots.hpp): axes, units, legends and data layout; the
 // pixels of the same plots are compared with reference images in reference_images_test.cpp.
 #include "render/plots.hpp"
+#include "support/common.hpp"
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -8,7 +9,7 @@
 namespace wb::render {
 namespace {
 
-const std::string kMicro = "\xC2\xB5";
+using wbtest::kMicro;
 
 std::vector<double> samples(int n) {
   std::vector<double> t;

@@ -1,5 +1,6 @@
 // Axis arithmetic: nice tick steps, ranges, labels and SI prefixes (render/ticks.hpp).
 #include "render/ticks.hpp"
+#include "support/common.hpp"
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -10,7 +11,7 @@ namespace wb::render {
 namespace {
 
 const std::string kMinus = "\xE2\x88\x92"; // U+2212
-const std::string kMicro = "\xC2\xB5";     // U+00B5
+using wbtest::kMicro;
 
 // step == m * 10^k with m in {1, 2, 5}
 bool is_nice_step(double step) {

@@ -259,6 +259,8 @@ std::vector<Case> run_all() {
   hinge_cases(out);
   bending_cases(out);
   beam_cases(out);
+  control_cases(out);
+  flight_cases(out);
   return out;
 }
 

@@ -3,6 +3,7 @@
 // 13-14 as a /table), the impulse disturbance with its plots, the spanwise bending analysis
 // with its profile table and plots, and the errors of specs that combine what does not fit.
 #include "http_support.hpp"
+#include "support/common.hpp"
 
 #include <map>
 #include <thread>
@@ -12,9 +13,7 @@ namespace {
 
 class ApiFlexible : public SharedServerTest {};
 
-bool is_png(const std::string &b) {
-  return b.size() > 8 && b.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
-}
+using wbtest::is_png;
 
 json hinge_base(const std::string &preset = "hawkmoth-forward-0.0") {
   return {{"preset", preset},

@@ -3,15 +3,14 @@
 // quantities are rendered on request and cached; sweeps plot a summary value against their
 // parameters; bad options are problem+json with /query pointers.
 #include "http_support.hpp"
+#include "support/common.hpp"
 
 namespace wbtest::api {
 namespace {
 
 class ApiPlots : public SharedServerTest {};
 
-bool is_png(const std::string &b) {
-  return b.size() > 8 && b.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
-}
+using wbtest::is_png;
 
 // width and height from the PNG's IHDR chunk
 std::pair<int, int> png_size(const std::string &b) {

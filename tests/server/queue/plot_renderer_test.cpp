@@ -7,6 +7,7 @@
 
 #include "study/result_io.hpp"
 #include "study/run.hpp"
+#include "support/common.hpp"
 
 #include <gtest/gtest.h>
 
@@ -40,7 +41,7 @@ wb::render::Figure figure(int w, int h, int points = 200) {
   return wb::render::cycle_plot(p);
 }
 
-bool is_png(const std::string &b) { return b.size() > 8 && b.compare(1, 3, "PNG") == 0; }
+using wbtest::is_png;
 
 void wait_until(const std::function<bool()> &cond) {
   for (int i = 0; i < 20000 && !cond(); ++i)
