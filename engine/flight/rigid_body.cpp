@@ -88,6 +88,12 @@ void FreeFlightModel::wing_frame(const WingState &ws, Vec3 &d, Mat3 &I) const {
   I = E * mass_.wing_inertia_com_local_kg_m2 * E.transpose();
 }
 
+void FreeFlightModel::wing_mass(Real t, int i, const BodyPose &P, WingState &ws, Vec3 &d,
+                                Mat3 &Iw) const {
+  motion_.state(t, i == 0 ? Side::kRight : Side::kLeft, P, ws);
+  wing_frame(ws, d, Iw);
+}
+
 FreeFlightModel::Derivative FreeFlightModel::derivative(Real t, const FlightState &x,
                                                         FlightRates *out) {
   const BodyPose P = pose(x);
@@ -212,10 +218,9 @@ void FreeFlightModel::momentum(Real t, const FlightState &x, Vec3 &P_lin, Vec3 &
   T = 0.5 * mb * P.velocity_m_s.squaredNorm() + 0.5 * P.omega_rad_s.dot(Ib * P.omega_rad_s);
   for (int i = 0; i < 2; ++i) {
     WingState ws;
-    motion_.state(t, i == 0 ? Side::kRight : Side::kLeft, P, ws);
     Vec3 d;
     Mat3 Iw;
-    wing_frame(ws, d, Iw);
+    wing_mass(t, i, P, ws, d, Iw);
     const Vec3 pos = ws.hinge_pos + d;
     const Vec3 vel = ws.hinge_vel + ws.omega.cross(d);
     P_lin += mw * vel;
@@ -229,10 +234,9 @@ Vec3 FreeFlightModel::centre_of_mass(Real t, const FlightState &x) const {
   Vec3 c = mass_.body_mass_kg * P.position_m;
   for (int i = 0; i < 2; ++i) {
     WingState ws;
-    motion_.state(t, i == 0 ? Side::kRight : Side::kLeft, P, ws);
     Vec3 d;
     Mat3 Iw;
-    wing_frame(ws, d, Iw);
+    wing_mass(t, i, P, ws, d, Iw);
     c += mass_.wing_mass_kg * (ws.hinge_pos + d);
   }
   return c / mass_.total_mass_kg();

@@ -114,6 +114,9 @@ private:
   Derivative derivative(Real t, const FlightState &x, FlightRates *out);
   BodyPose pose(const FlightState &x) const;
   void wing_frame(const WingState &ws, Vec3 &com_offset_G, Mat3 &inertia_G) const;
+  // wing i's state at t and pose P, its centre of mass from the hinge and inertia, G
+  void wing_mass(Real t, int i, const BodyPose &P, WingState &ws, Vec3 &com_offset_G,
+                 Mat3 &inertia_G) const;
 
   WingMotion motion_;
   BladeElementModel aero_;

@@ -9,8 +9,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <complex>
 #include <cstdio>
+#include <limits>
 #include <map>
+#include <optional>
 #include <set>
 
 namespace wb::report {
@@ -412,10 +415,822 @@ Figure profile_figure(const Json &result, const ProfileKind &k, const PlotOption
   return render::sweep_plot(p);
 }
 
+// ---- flight-dynamics and pitch-control results (the `analysis` member, docs/API.md) ----
+
+// the result's analysis object when it names its kind (flight and control runs), else null
+const Json *analysis_of(const Json &result) {
+  const auto it = result.find("analysis");
+  if (it == result.end() || !it->is_object())
+    return nullptr;
+  const auto k = it->find("kind");
+  return k != it->end() && k->is_string() ? &*it : nullptr;
+}
+
+std::string kind_of(const Json &an) { return an.at("kind").get<std::string>(); }
+
+bool is_complex(const Json &z) {
+  return z.is_array() && z.size() == 2 && z[0].is_number() && z[1].is_number();
+}
+std::complex<double> complex_of(const Json &z) { return {z[0].get<double>(), z[1].get<double>()}; }
+
+// the eigenvalues of a modes array (one entry per conjugate pair), with a label on the
+// upper member of each pair
+struct ModeSet {
+  std::vector<std::complex<double>> values;
+  std::vector<std::string> labels;
+};
+ModeSet mode_set(const Json *modes, const std::string &prefix) {
+  ModeSet out;
+  if (!modes || !modes->is_array())
+    return out;
+  int k = 0;
+  for (const auto &m : *modes) {
+    ++k;
+    if (!m.is_object() || !m.contains("eigenvalue_per_s") || !is_complex(m["eigenvalue_per_s"]))
+      continue;
+    const std::complex<double> z = complex_of(m["eigenvalue_per_s"]);
+    if (!std::isfinite(z.real()) || !std::isfinite(z.imag()))
+      continue;
+    const bool pair = m.value("conjugate_pair", false) && z.imag() != 0;
+    const std::complex<double> upper =
+        pair ? std::complex<double>(z.real(), std::abs(z.imag())) : z;
+    out.values.push_back(upper);
+    out.labels.push_back(prefix + std::to_string(k));
+    if (pair) {
+      out.values.push_back(std::conj(upper));
+      out.labels.emplace_back();
+    }
+  }
+  return out;
+}
+
+// the two eigenvalue sets of a result: longitudinal and lateral (stability), closed and open
+// loop (control)
+struct EigenSets {
+  std::string title, first_label, second_label;
+  ModeSet first, second;
+};
+bool flight_kind(const std::string &kind) {
+  return kind == "trim" || kind == "stability" || kind == "free_flight";
+}
+
+EigenSets eigen_sets(const Json &an) {
+  EigenSets s;
+  if (flight_kind(kind_of(an))) {
+    s.title = "Eigenvalues of the hover modes, longitudinal and lateral (seed 001 Fig. 3, "
+              "nominal poles)";
+    s.first_label = "longitudinal modes (lon 1, 2...)";
+    s.second_label = "lateral modes (lat 1, 2...)";
+    s.first = mode_set(find_pointer(an, "/stability/longitudinal/modes"), "lon ");
+    s.second = mode_set(find_pointer(an, "/stability/lateral/modes"), "lat ");
+  } else {
+    s.title = "Eigenvalues of the pitch model (seed 003 eq. 20, Table 4)";
+    s.first_label = "closed loop (modes 1, 2...)";
+    s.second_label = "open loop, passive only (o1, o2...)";
+    s.first = mode_set(find_pointer(an, "/closed_loop_modes"), "");
+    s.second = mode_set(find_pointer(an, "/open_loop_modes"), "o");
+  }
+  return s;
+}
+
+// labels of points closer than about 4 % of the plotted ranges are joined ("3, o3") instead of
+// drawn over each other
+void add_annotation(Figure &fig, double x, double y, const std::string &text, double dx,
+                    double dy) {
+  if (text.empty())
+    return;
+  for (auto &a : fig.annotations)
+    if (std::abs(a.x - x) <= dx && std::abs(a.y - y) <= dy) {
+      a.text += ", " + text;
+      return;
+    }
+  fig.annotations.push_back({x, y, text});
+}
+
+void no_options(const std::string &name, const PlotOptions &opt, const std::string &what) {
+  if (!opt.quantities.empty())
+    bad("/quantities", "the " + name + " plot draws " + what + "; it takes no quantities");
+  if (opt.cycles != 1)
+    bad("/cycles", "the " + name + " plot is not a periodic cycle; cycles must be 1");
+}
+
+Figure eigenvalue_figure(const Json &result, const Json &an, const PlotOptions &opt) {
+  no_options("eigenvalues", opt, "the modes of the analysis");
+  const EigenSets s = eigen_sets(an);
+  if (s.first.values.empty() && s.second.values.empty())
+    bad(flight_kind(kind_of(an)) ? "/analysis/stability/longitudinal/modes"
+                                 : "/analysis/closed_loop_modes",
+        "the result has no modes to plot");
+  render::EigenPlot p;
+  p.title = s.title;
+  p.unit = "1/s";
+  p.values = s.first.values;
+  if (!s.second.values.empty())
+    p.loci.push_back({s.second_label, s.second.values});
+  p.width_px = opt.width_px;
+  p.height_px = opt.height_px;
+  p.footnote = footnote_of(result, opt);
+  Figure fig = render::eigen_plot(p);
+  if (s.first.values.empty()) // no crosses: no legend entry for them
+    fig.lines.erase(std::remove_if(fig.lines.begin(), fig.lines.end(),
+                                   [](const render::Line &l) { return l.x.empty(); }),
+                    fig.lines.end());
+  // the second set as markers of its own (eigen_plot draws loci as lines)
+  for (auto &ln : fig.lines) {
+    if (ln.label == s.second_label) {
+      ln.draw_line = false;
+      ln.marker = render::Marker::kDiamond;
+      ln.marker_px = 13;
+    } else if (ln.label == "eigenvalues") {
+      ln.label = s.first_label;
+    }
+  }
+  double x0 = 0, x1 = 0, y0 = 0, y1 = 0; // the plotted range includes the origin
+  for (const ModeSet *set : {&s.first, &s.second})
+    for (const auto &z : set->values) {
+      x0 = std::min(x0, z.real());
+      x1 = std::max(x1, z.real());
+      y0 = std::min(y0, z.imag());
+      y1 = std::max(y1, z.imag());
+    }
+  const double dx = 0.04 * std::max(x1 - x0, 1e-12), dy = 0.04 * std::max(y1 - y0, 1e-12);
+  for (const ModeSet *set : {&s.first, &s.second})
+    for (std::size_t i = 0; i < set->values.size(); ++i)
+      add_annotation(fig, set->values[i].real(), set->values[i].imag(), set->labels[i], dx, dy);
+  return fig;
+}
+
+// a locus as branches: the eigenvalues of consecutive factors matched to the nearest of the
+// previous factor (the least total distance over all orders of up to 6 values), so that each
+// branch is one pole moving as the derivative grows
+std::vector<std::vector<std::complex<double>>>
+locus_branches(const std::vector<std::vector<std::complex<double>>> &rows) {
+  std::vector<std::vector<std::complex<double>>> branches;
+  if (rows.empty())
+    return branches;
+  const std::size_t n = rows.front().size();
+  branches.assign(n, {});
+  for (std::size_t b = 0; b < n; ++b)
+    branches[b].push_back(rows.front()[b]);
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    if (rows[k].size() != n)
+      break;
+    std::vector<std::size_t> order(n), best;
+    for (std::size_t i = 0; i < n; ++i)
+      order[i] = i;
+    double best_cost = std::numeric_limits<double>::infinity();
+    if (n <= 6) {
+      do {
+        double c = 0;
+        for (std::size_t b = 0; b < n; ++b)
+          c += std::abs(rows[k][order[b]] - branches[b].back());
+        if (c < best_cost) {
+          best_cost = c;
+          best = order;
+        }
+      } while (std::next_permutation(order.begin(), order.end()));
+    } else { // greedy
+      std::vector<bool> used(n, false);
+      best.assign(n, 0);
+      for (std::size_t b = 0; b < n; ++b) {
+        double d = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < n; ++i)
+          if (!used[i] && std::abs(rows[k][i] - branches[b].back()) < d) {
+            d = std::abs(rows[k][i] - branches[b].back());
+            best[b] = i;
+          }
+        used[best[b]] = true;
+      }
+    }
+    for (std::size_t b = 0; b < n; ++b)
+      branches[b].push_back(rows[k][best[b]]);
+  }
+  return branches;
+}
+
+const Json *pole_loci_of(const Json &an) {
+  const Json *l = find_pointer(an, "/stability/longitudinal/pole_loci");
+  return l && l->is_array() && !l->empty() ? l : nullptr;
+}
+
+Figure pole_loci_figure(const Json &result, const Json &an, const PlotOptions &opt) {
+  no_options("pole_loci", opt, "the poles as each derivative varies");
+  const Json *loci = pole_loci_of(an);
+  if (!loci)
+    bad("/analysis/stability/longitudinal/pole_loci", "the result has no pole loci");
+  render::EigenPlot p;
+  p.title = "Pole loci: each longitudinal derivative from 1 to 2.5 times its value (seed 001 "
+            "Fig. 3)";
+  p.unit = "1/s";
+  double max_factor = 0;
+  for (std::size_t d = 0; d < loci->size(); ++d) {
+    const Json &L = (*loci)[d];
+    const Json *ev =
+        L.is_object() && L.contains("eigenvalues_per_s") ? &L["eigenvalues_per_s"] : nullptr;
+    if (!ev || !ev->is_array())
+      bad("/analysis/stability/longitudinal/pole_loci/" + std::to_string(d) + "/eigenvalues_per_s",
+          "a pole locus needs its eigenvalues per factor");
+    if (L.contains("factors") && L["factors"].is_array())
+      for (const auto &f : L["factors"])
+        if (f.is_number())
+          max_factor = std::max(max_factor, f.get<double>());
+    std::vector<std::vector<std::complex<double>>> rows;
+    for (const auto &row : *ev) {
+      std::vector<std::complex<double>> r;
+      if (row.is_array())
+        for (const auto &z : row)
+          if (is_complex(z))
+            r.push_back(complex_of(z));
+      rows.push_back(std::move(r));
+    }
+    if (d == 0 && !rows.empty())
+      p.values = rows.front();                // the nominal poles (factor 1)
+    std::vector<std::complex<double>> joined; // branches separated by NaN (a break)
+    for (const auto &b : locus_branches(rows)) {
+      if (!joined.empty())
+        joined.emplace_back(std::nan(""), std::nan(""));
+      joined.insert(joined.end(), b.begin(), b.end());
+    }
+    p.loci.push_back({L.value("derivative", "derivative " + std::to_string(d + 1)), joined});
+  }
+  p.width_px = opt.width_px;
+  p.height_px = opt.height_px;
+  p.footnote = footnote_of(result, opt);
+  Figure fig = render::eigen_plot(p);
+  // nine loci: seven colours (six Okabe-Ito and grey: black is the crosses', yellow is too
+  // light on white) and five marker shapes, each pair of them distinct
+  static constexpr render::Marker kShapes[] = {render::Marker::kCircle, render::Marker::kSquare,
+                                               render::Marker::kTriangle, render::Marker::kDiamond,
+                                               render::Marker::kCross};
+  std::size_t k = 0;
+  for (auto &ln : fig.lines) {
+    if (ln.label == "eigenvalues") {
+      ln.label =
+          "nominal poles (factor 1; loci to " + plain(max_factor > 0 ? max_factor : 2.5) + ")";
+      ln.color = render::Rgba{0, 0, 0, 255};
+      ln.marker_px = 16;
+      continue;
+    }
+    ln.color = k % 7 < 6 ? render::series_color(k % 7) : render::Rgba{120, 120, 120, 255};
+    ln.marker = kShapes[k % 5];
+    ln.marker_px = 6;
+    ++k;
+  }
+  return fig;
+}
+
+// a regular grid as a Field: evenly spaced axes are used as they are, others resampled
+// bilinearly onto 64 x 64 nodes (NaN where a corner of weight is missing)
+bool evenly_spaced(const std::vector<double> &v) {
+  if (v.size() < 2)
+    return false;
+  const double step = (v.back() - v.front()) / double(v.size() - 1);
+  if (!(step > 0))
+    return false;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (std::abs(v[i] - (v.front() + step * double(i))) > 1e-6 * std::abs(step) * double(v.size()))
+      return false;
+  return true;
+}
+
+// value(i, j): i along xs, j along ys
+template <class F>
+render::Field grid_field(const std::vector<double> &xs, const std::vector<double> &ys, F value) {
+  render::Field f;
+  f.x0 = xs.front();
+  f.x1 = xs.back();
+  f.y0 = ys.front();
+  f.y1 = ys.back();
+  if (evenly_spaced(xs) && evenly_spaced(ys)) {
+    f.nx = int(xs.size());
+    f.ny = int(ys.size());
+    f.values.resize(xs.size() * ys.size());
+    for (std::size_t j = 0; j < ys.size(); ++j)
+      for (std::size_t i = 0; i < xs.size(); ++i)
+        f.values[j * xs.size() + i] = value(i, j);
+    return f;
+  }
+  f.nx = f.ny = 64;
+  f.values.resize(64 * 64);
+  auto locate = [](const std::vector<double> &v, double q, std::size_t &i, double &t) {
+    i = std::size_t(std::upper_bound(v.begin(), v.end(), q) - v.begin());
+    i = std::clamp<std::size_t>(i, 1, v.size() - 1) - 1;
+    t = (q - v[i]) / (v[i + 1] - v[i]);
+  };
+  for (int j = 0; j < 64; ++j)
+    for (int i = 0; i < 64; ++i) {
+      std::size_t a, b;
+      double ta, tb;
+      locate(xs, f.x0 + (f.x1 - f.x0) * i / 63.0, a, ta);
+      locate(ys, f.y0 + (f.y1 - f.y0) * j / 63.0, b, tb);
+      const double w[4] = {(1 - ta) * (1 - tb), ta * (1 - tb), (1 - ta) * tb, ta * tb};
+      const double c[4] = {value(a, b), value(a + 1, b), value(a, b + 1), value(a + 1, b + 1)};
+      double v = 0;
+      for (int k = 0; k < 4; ++k)
+        if (w[k] != 0)
+          v += w[k] * c[k];
+      f.values[std::size_t(j) * 64 + std::size_t(i)] = v;
+    }
+  return f;
+}
+
+// the zero contour of a field (marching squares on its cells), as straight segments
+render::Segments zero_contour(const render::Field &f) {
+  render::Segments s;
+  s.color = render::Rgba{0, 0, 0, 255};
+  s.width_px = 2.5f;
+  s.dot_at_start = false;
+  const double dx = (f.x1 - f.x0) / (f.nx - 1), dy = (f.y1 - f.y0) / (f.ny - 1);
+  auto at = [&](int i, int j) {
+    return f.values[std::size_t(j) * std::size_t(f.nx) + std::size_t(i)];
+  };
+  for (int j = 0; j + 1 < f.ny; ++j)
+    for (int i = 0; i + 1 < f.nx; ++i) {
+      // corners counter-clockwise from (i, j); the crossings on the four edges
+      const double v[4] = {at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)};
+      const double cx[4] = {0, 1, 1, 0}, cy[4] = {0, 0, 1, 1};
+      bool finite = true;
+      for (double x : v)
+        finite = finite && std::isfinite(x);
+      if (!finite)
+        continue;
+      std::vector<std::pair<double, double>> pts;
+      for (int e = 0; e < 4; ++e) {
+        const double a = v[e], b = v[(e + 1) % 4];
+        if ((a < 0) == (b < 0))
+          continue;
+        const double t = a / (a - b);
+        pts.emplace_back(f.x0 + dx * (i + cx[e] + t * (cx[(e + 1) % 4] - cx[e])),
+                         f.y0 + dy * (j + cy[e] + t * (cy[(e + 1) % 4] - cy[e])));
+      }
+      for (std::size_t k = 0; k + 1 < pts.size(); k += 2) {
+        s.x0.push_back(pts[k].first);
+        s.y0.push_back(pts[k].second);
+        s.x1.push_back(pts[k + 1].first);
+        s.y1.push_back(pts[k + 1].second);
+      }
+    }
+  return s;
+}
+
+// a numeric array of the analysis, pointer given for errors
+std::vector<double> axis_values(const Json &an, const std::string &pointer) {
+  const Json *v = find_pointer(an, pointer.c_str());
+  if (!v || !v->is_array() || v->size() < 2)
+    bad("/analysis" + pointer, "a grid axis of at least two values");
+  std::vector<double> out = numbers(*v);
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (!std::isfinite(out[i]) || (i > 0 && !(out[i] > out[i - 1])))
+      bad("/analysis" + pointer + "/" + std::to_string(i), "grid axes increase");
+  return out;
+}
+
+// grid[r][c] of the analysis (null: NaN), checked against its axes
+std::vector<std::vector<double>> grid_values(const Json &an, const std::string &pointer,
+                                             std::size_t rows, std::size_t cols) {
+  const Json *g = find_pointer(an, pointer.c_str());
+  if (!g || !g->is_array() || g->size() != rows)
+    bad("/analysis" + pointer, "a grid of " + std::to_string(rows) + " rows");
+  std::vector<std::vector<double>> out;
+  for (std::size_t r = 0; r < rows; ++r) {
+    const Json &row = (*g)[r];
+    if (!row.is_array() || row.size() != cols)
+      bad("/analysis" + pointer + "/" + std::to_string(r),
+          "a grid row of " + std::to_string(cols) + " values");
+    out.push_back(numbers(row));
+  }
+  return out;
+}
+
+// the gains and delays by their spec names (/control/gains, /control/delays): the font draws
+// no combining dot for theta-dot
+const std::string kThetaPlus = "K_theta_plus", kThetaDotPlus = "K_thetadot_plus",
+                  kTauTheta = "tau_theta", kTauThetaDot = "tau_thetadot";
+
+Figure stability_map_figure(const Json &result, const Json &an, const PlotOptions &opt) {
+  no_options("stability_map", opt, "the largest real part over the gain grid");
+  if (!find_pointer(an, "/stability_map"))
+    bad("/analysis/stability_map", "the result has no stability map (control analysis linear)");
+  const std::vector<double> kt = axis_values(an, "/stability_map/K_theta_plus"),
+                            ktd = axis_values(an, "/stability_map/K_thetadot_plus");
+  const auto g = grid_values(an, "/stability_map/max_real_per_s", kt.size(), ktd.size());
+  render::MapPlot m;
+  m.title = "Stability map: largest real part of the eigenvalues over the feedback gains "
+            "(seed 003 Fig. 12)";
+  m.x_label = "pitch-rate gain " + kThetaDotPlus + " (non-dimensional, total)";
+  m.y_label = "pitch-angle gain " + kThetaPlus + " (non-dimensional)";
+  m.width_px = opt.width_px;
+  m.height_px = opt.height_px;
+  // rows K_theta+ (y), columns K_thetadot+ (x)
+  m.field = grid_field(ktd, kt, [&](std::size_t i, std::size_t j) { return g[j][i]; });
+  m.field.map = render::Colormap::kDiverging;
+  m.field.levels = 12;
+  m.field.colorbar_label = "max Re \xCE\xBB (1/s): blue stable, red unstable";
+  Figure fig = render::map_plot(m);
+  render::Segments zero = zero_contour(m.field);
+  if (!zero.x0.empty()) {
+    zero.label = "max Re \xCE\xBB = 0 (boundary)";
+    fig.segments.push_back(std::move(zero));
+  }
+  // the run's own gains
+  std::string gains;
+  const Json *a = find_pointer(an, "/model/K_theta/plus"),
+             *b = find_pointer(an, "/model/K_thetadot/plus");
+  if (a && b && a->is_number() && b->is_number()) {
+    const double y = a->get<double>(), x = b->get<double>();
+    render::Line pt;
+    pt.label = "this run's gains";
+    gains = "this run: " + kThetaDotPlus + " " + plain(std::round(x * 1000) / 1000) + ", " +
+            kThetaPlus + " " + plain(std::round(y * 1000) / 1000) + " \xC2\xB7 ";
+    pt.color = render::Rgba{0, 0, 0, 255};
+    pt.draw_line = false;
+    pt.marker = render::Marker::kCross;
+    pt.marker_px = 16;
+    pt.x = {x};
+    pt.y = {y};
+    if (x >= m.field.x0 && x <= m.field.x1 && y >= m.field.y0 && y <= m.field.y1)
+      fig.lines.push_back(std::move(pt));
+  }
+  fig.footnote = gains + footnote_of(result, opt);
+  return fig;
+}
+
+Figure delay_map_figure(const Json &result, const Json &an, const PlotOptions &opt) {
+  no_options("delay_map", opt, "the RMS pitch error over the delay grid");
+  if (!find_pointer(an, "/delay_map"))
+    bad("/analysis/delay_map", "the result has no delay map (control analysis delay_map)");
+  const std::vector<double> tt = axis_values(an, "/delay_map/tau_theta_cycles"),
+                            ttd = axis_values(an, "/delay_map/tau_thetadot_cycles");
+  const auto rms = grid_values(an, "/delay_map/rms_pitch_error_deg", tt.size(), ttd.size());
+  const auto unstable = grid_values(an, "/delay_map/unstable", tt.size(), ttd.size());
+  // rows tau_theta (x), columns tau_thetadot (y); unstable cells are masked, and their RMS
+  // (of a response stopped at the limit) does not set the colour range
+  double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin;
+  std::size_t n_unstable = 0;
+  for (std::size_t r = 0; r < tt.size(); ++r)
+    for (std::size_t c = 0; c < ttd.size(); ++c) {
+      if (unstable[r][c] > 0)
+        ++n_unstable;
+      else if (std::isfinite(rms[r][c])) {
+        vmin = std::min(vmin, rms[r][c]);
+        vmax = std::max(vmax, rms[r][c]);
+      }
+    }
+  const bool any_stable = std::isfinite(vmin);
+  render::MapPlot m;
+  m.title = "RMS pitch error over the sensory delays (seed 003 eq. 23, Fig. 14)";
+  m.x_label = "pitch-angle delay " + kTauTheta + " (wingbeats)";
+  m.y_label = "pitch-rate delay " + kTauThetaDot + " (wingbeats)";
+  m.width_px = opt.width_px;
+  m.height_px = opt.height_px;
+  m.field = grid_field(tt, ttd, [&](std::size_t i, std::size_t j) {
+    return unstable[i][j] > 0 ? (any_stable ? vmax : std::nan("")) : rms[i][j];
+  });
+  if (n_unstable > 0) {
+    const render::Field um = grid_field(
+        tt, ttd, [&](std::size_t i, std::size_t j) { return unstable[i][j] > 0 ? 1.0 : 0.0; });
+    m.field.mask.resize(um.values.size());
+    for (std::size_t k = 0; k < um.values.size(); ++k)
+      m.field.mask[k] = um.values[k] >= 0.5 ? 1 : 0;
+  }
+  if (any_stable) {
+    m.field.vmin = vmin;
+    m.field.vmax = vmax > vmin ? vmax : vmin + 1;
+  }
+  m.field.map = render::Colormap::kViridis;
+  m.field.levels = 12;
+  m.field.colorbar_label = "RMS pitch error (deg)";
+  Figure fig = render::map_plot(m);
+  if (n_unstable > 0) {
+    // a legend patch in the grey of the mask (renderer.cpp kMask), as an empty region
+    fig.regions.push_back(
+        {m.field.x0, m.field.x0, m.field.y0, m.field.y0, render::Rgba{150, 150, 150, 255}});
+    const double limit = number_at(result, "/spec/control/simulation/unstable_pitch_deg", 90);
+    fig.region_label = "unstable: pitch past " + plain(limit) + " deg (" +
+                       std::to_string(n_unstable) + " of " +
+                       std::to_string(tt.size() * ttd.size()) + " cells)";
+  }
+  const double cycles = number_at(an, "/delay_map/cycles", 0);
+  fig.footnote = (cycles > 0 ? plain(cycles) + " wingbeats per cell \xC2\xB7 " : std::string()) +
+                 footnote_of(result, opt);
+  return fig;
+}
+
+// time responses of free flight, the delayed pitch model and the fit
+struct ResponseKind {
+  const char *analysis, *name, *title, *quantity;
+  std::array<std::pair<const char *, const char *>, 3> curves; // column, legend label
+  bool zero_line;
+  bool data_markers; // the first curve is measured data: markers, not a line
+};
+constexpr std::array<ResponseKind, 8> kResponseKinds = {{
+    {"free_flight",
+     "response",
+     "Free flight after release: body velocities (seed 001 Fig. 8)",
+     "velocity",
+     {{{"u_m_s", "forward u (body axes)"},
+       {"w_m_s", "vertical w (body axes, down +)"},
+       {"v_m_s", "lateral v (body axes, right +)"}}},
+     true,
+     false},
+    {"free_flight",
+     "response_attitude",
+     "Free flight after release: body attitude (seed 001 Fig. 8)",
+     "angle",
+     {{{"theta_deg", "pitch \xCE\xB8 (nose up +)"},
+       {"roll_deg", "roll \xCF\x86"},
+       {"yaw_deg", "yaw \xCF\x88"}}},
+     false,
+     false},
+    {"free_flight",
+     "response_rates",
+     "Free flight after release: body angular velocity (seed 001 Fig. 8)",
+     "angular velocity",
+     {{{"q_deg_s", "pitch rate q (nose up +)"},
+       {"p_deg_s", "roll rate p"},
+       {"r_deg_s", "yaw rate r"}}},
+     true,
+     false},
+    {"delayed_response",
+     "response",
+     "Pitch error after the disturbance, with sensory delays (seed 003 eqs. 21-23, Fig. 14)",
+     "pitch error",
+     {{{"pitch_error_deg", "\xCE\xB8 \xE2\x88\x92 \xCE\xB8h (from hover pitch)"},
+       {nullptr, nullptr},
+       {nullptr, nullptr}}},
+     true,
+     false},
+    {"delayed_response",
+     "response_rates",
+     "Pitch rate after the disturbance, with sensory delays (seed 003 eqs. 21-22)",
+     "angular velocity",
+     {{{"thetadot_deg_s", "pitch rate d\xCE\xB8/dt"}, {nullptr, nullptr}, {nullptr, nullptr}}},
+     true,
+     false},
+    {"delayed_response",
+     "response_velocity",
+     "Horizontal velocity after the disturbance (seed 003 eqs. 21-22)",
+     "velocity",
+     {{{"xdot_m_s", "horizontal velocity dx/dt"}, {nullptr, nullptr}, {nullptr, nullptr}}},
+     true,
+     false},
+    {"fit",
+     "response",
+     "Measured and fitted pitch angle (seed 003 Fig. 11)",
+     "pitch angle",
+     {{{"theta_deg", "measured \xCE\xB8"},
+       {"theta_fit_deg", "fitted model \xCE\xB8"},
+       {nullptr, nullptr}}},
+     false,
+     true},
+    {"fit",
+     "response_position",
+     "Measured and fitted horizontal position (seed 003 Fig. 11)",
+     "position",
+     {{{"x_m", "measured x"}, {"x_fit_m", "fitted model x"}, {nullptr, nullptr}}},
+     true,
+     true},
+}};
+
+std::vector<std::string> response_columns(const std::map<std::string, Column> &cols,
+                                          const ResponseKind &k) {
+  std::vector<std::string> out;
+  for (const auto &[c, label] : k.curves)
+    if (c && cols.count(c))
+      out.push_back(c);
+  return out;
+}
+
+const ResponseKind *response_kind(const Json &an, const std::string &name) {
+  const std::string kind = kind_of(an);
+  for (const ResponseKind &k : kResponseKinds)
+    if (kind == k.analysis && name == k.name)
+      return &k;
+  return nullptr;
+}
+
+Figure response_figure(const Json &result, const Json &an, const ResponseKind &k,
+                       const PlotOptions &opt) {
+  if (opt.cycles != 1)
+    bad("/cycles",
+        "a response is not periodic: it is drawn once over its record; cycles must be 1");
+  const auto cols = columns_of(result);
+  std::vector<std::string> qs = opt.quantities.empty() ? response_columns(cols, k) : opt.quantities;
+  if (qs.empty())
+    bad("/time_series", "the result has no time series columns for the " + std::string(k.name) +
+                            " plot (output.time_series off?)");
+  std::string unit;
+  for (std::size_t i = 0; i < qs.size(); ++i) {
+    const auto it = cols.find(qs[i]);
+    if (it == cols.end())
+      bad("/quantities/" + std::to_string(i), "no time series column '" + qs[i] + "'");
+    if (i == 0)
+      unit = it->second.unit;
+    else if (it->second.unit != unit)
+      bad("/quantities/" + std::to_string(i), "'" + qs[i] + "' is in " + it->second.unit +
+                                                  ", the plot's first quantity in " + unit +
+                                                  "; one plot shows one unit");
+  }
+  // time in wingbeats: the cycle column, or t_s times the frequency; else seconds
+  std::vector<double> x;
+  std::string x_label = "time (wingbeats)";
+  if (const auto c = cols.find("cycle"); c != cols.end()) {
+    x = numbers(*c->second.values);
+  } else {
+    const auto t = cols.find("t_s");
+    if (t == cols.end())
+      bad("/time_series/columns/t_s", "the time series has no time column t_s");
+    x = numbers(*t->second.values);
+    double f = number_at(an, "/model/frequency_hz", 0);
+    if (!(f > 0))
+      f = number_at(result, "/spec/kinematics/frequency_hz", 0);
+    if (f > 0)
+      for (double &v : x)
+        v *= f;
+    else
+      x_label = "time (s)";
+  }
+  render::CyclePlot p;
+  p.periodic = false;
+  p.title = opt.quantities.empty() ? k.title : "Time series";
+  p.quantity = opt.quantities.empty() ? k.quantity : "value";
+  if (!opt.quantities.empty() && qs.size() == 1)
+    p.quantity = split_unit(qs[0]).first;
+  p.unit = unit;
+  p.t_over_T = x;
+  p.zero_line = k.zero_line;
+  p.width_px = opt.width_px;
+  p.height_px = opt.height_px;
+  p.footnote = footnote_of(result, opt);
+  for (const auto &q : qs) {
+    render::Curve c;
+    c.label = split_unit(q).first;
+    for (const ResponseKind &other : kResponseKinds) // the column's name in any plot of the kind
+      if (std::string(other.analysis) == k.analysis)
+        for (const auto &[col, label] : other.curves)
+          if (col && q == col)
+            c.label = label;
+    c.y = numbers(*cols.at(q).values);
+    p.curves.push_back(std::move(c));
+  }
+  Figure fig = render::cycle_plot(p);
+  fig.x.label = x_label;
+  if (kind_of(an) == "delayed_response" || kind_of(an) == "fit")
+    fig.footnote = "delays tau_theta " +
+                   plain(number_at(result, "/spec/control/delays/tau_theta_cycles", 0)) +
+                   ", tau_thetadot " +
+                   plain(number_at(result, "/spec/control/delays/tau_thetadot_cycles", 0)) +
+                   " wingbeats \xC2\xB7 " + fig.footnote;
+  if (k.data_markers && opt.quantities.empty() && !fig.lines.empty()) {
+    fig.lines[0].draw_line = false;
+    fig.lines[0].marker = render::Marker::kCircle;
+    fig.lines[0].marker_px = 6;
+  }
+  return fig;
+}
+
+// the passive coefficient sweeps (seed 003 Fig. 10): force and moment in seed 003's '+' units
+struct PassiveKind {
+  const char *name, *table, *column, *title, *x_label;
+};
+constexpr std::array<PassiveKind, 3> kPassiveKinds = {{
+    {"passive_advance", "passive_advance_ratio", "advance_ratio",
+     "Passive force and pitch moment against advance ratio (seed 003 Fig. 10B)",
+     "advance ratio J (body velocity / U, non-dimensional)"},
+    {"passive_pitch_rate", "passive_pitch_rate", "pitch_rate_deg_per_stroke",
+     "Passive force and pitch moment against body pitch rate (seed 003 Fig. 10C)",
+     "body pitch rate (deg per stroke)"},
+    {"passive_psi_add", "passive_psi_add", "psi_add_deg",
+     "Force and pitch moment against the added wing rotation \xCF\x88"
+     "add (seed 003 Fig. 10A)",
+     "added rotation \xCF\x88"
+     "add (deg)"},
+}};
+
+const Json *passive_table(const Json &result, const PassiveKind &k) {
+  const Json *t = find_pointer(result, ("/tables/" + std::string(k.table) + "/columns").c_str());
+  return t && t->is_object() && t->contains(k.column) ? t : nullptr;
+}
+
+Figure passive_figure(const Json &result, const PassiveKind &k, const PlotOptions &opt) {
+  no_options(k.name, opt, "the cycle-averaged loads of the passive sweep");
+  const Json *cols = passive_table(result, k);
+  if (!cols)
+    bad("/tables/" + std::string(k.table), "the result has no passive sweep (control passive "
+                                           "source measured)");
+  auto col = [&](const char *name) {
+    if (!cols->contains(name) || !(*cols)[name].is_object() || !(*cols)[name].contains("values"))
+      bad("/tables/" + std::string(k.table) + "/columns/" + name, "missing column");
+    return numbers((*cols)[name]["values"]);
+  };
+  const std::vector<double> x = col(k.column), fx = col("horizontal_force_N"),
+                            m = col("pitch_moment_Nm");
+  const double F = number_at(result, "/analysis/model/scales/force_N", 0),
+               M = number_at(result, "/analysis/model/scales/torque_N_m", 0);
+  if (!(F > 0) || !(M > 0))
+    bad("/analysis/model/scales", "the passive plot needs the force and torque scales");
+  render::SweepPlot p;
+  p.title = k.title;
+  p.x_label = k.x_label;
+  p.quantity = "X\xE2\x81\xBA and M\xE2\x81\xBA (non-dimensional, seed 003 p. 165)";
+  p.width_px = opt.width_px;
+  p.height_px = opt.height_px;
+  render::SweepGroup gf, gm;
+  gf.label = "horizontal force X\xE2\x81\xBA = X / \xCF\x81U\xC2\xB2Rc (forward +)";
+  gm.label = "pitch moment M\xE2\x81\xBA = M / \xCF\x81U\xC2\xB2Rc\xC2\xB2 (nose up +)";
+  for (std::size_t i = 0; i < x.size() && i < fx.size() && i < m.size(); ++i) {
+    gf.x.push_back(x[i]);
+    gf.y.push_back(fx[i] / F);
+    gm.x.push_back(x[i]);
+    gm.y.push_back(m[i] / M);
+  }
+  p.groups = {std::move(gf), std::move(gm)};
+  const render::ScaledUnit fu = render::si_prefixed("N", F), mu = render::si_prefixed("N m", M);
+  auto three = [](double v) { // three significant digits
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", v);
+    return std::string(buf);
+  };
+  p.footnote = "cycle means; \xCF\x81U\xC2\xB2Rc = " + three(F * fu.factor) + " " + fu.unit +
+               ", \xCF\x81U\xC2\xB2Rc\xC2\xB2 = " + three(M * mu.factor) + " " + mu.unit +
+               " \xC2\xB7 " + footnote_of(result, opt);
+  Figure fig = render::sweep_plot(p);
+  fig.zero_lines = true;
+  return fig;
+}
+
+std::vector<PlotInfo> analysis_catalog(const Json &result, const Json &an) {
+  std::vector<PlotInfo> out;
+  const std::string kind = kind_of(an);
+  const EigenSets e = eigen_sets(an);
+  if (kind != "trim" && kind != "free_flight" && kind != "passive" &&
+      !(e.first.values.empty() && e.second.values.empty()))
+    out.push_back({"eigenvalues", e.title, {}});
+  if (kind == "stability" && pole_loci_of(an))
+    out.push_back({"pole_loci",
+                   "Pole loci: each longitudinal derivative from 1 to 2.5 times its value (seed "
+                   "001 Fig. 3)",
+                   {}});
+  auto object_at = [&](const char *pointer) {
+    const Json *m = find_pointer(an, pointer);
+    return m && m->is_object();
+  };
+  if (object_at("/stability_map"))
+    out.push_back(
+        {"stability_map", "Stability map over the feedback gains (seed 003 Fig. 12)", {}});
+  if (object_at("/delay_map"))
+    out.push_back({"delay_map", "RMS pitch error over the sensory delays (seed 003 Fig. 14)", {}});
+  const auto cols = columns_of(result);
+  if (cols.count("t_s"))
+    for (const ResponseKind &k : kResponseKinds)
+      if (kind == k.analysis) {
+        auto qs = response_columns(cols, k);
+        if (!qs.empty())
+          out.push_back({k.name, k.title, std::move(qs)});
+      }
+  for (const PassiveKind &k : kPassiveKinds)
+    if (passive_table(result, k))
+      out.push_back({k.name, k.title, {}});
+  return out;
+}
+
+// nullopt when `name` is not a plot of flight and control results
+std::optional<Figure> analysis_figure(const Json &result, const Json &an, const std::string &name,
+                                      const PlotOptions &opt) {
+  if (name == "eigenvalues")
+    return eigenvalue_figure(result, an, opt);
+  if (name == "pole_loci")
+    return pole_loci_figure(result, an, opt);
+  if (name == "stability_map")
+    return stability_map_figure(result, an, opt);
+  if (name == "delay_map")
+    return delay_map_figure(result, an, opt);
+  if (const ResponseKind *k = response_kind(an, name))
+    return response_figure(result, an, *k, opt);
+  for (const PassiveKind &k : kPassiveKinds)
+    if (name == k.name)
+      return passive_figure(result, k, opt);
+  return std::nullopt;
+}
+
 } // namespace
 
 std::pair<std::string, std::string> split_unit(const std::string &key) {
-  static const std::array<std::pair<const char *, const char *>, 23> kSuffixes = {{
+  // first match wins: longer suffixes before the ones they end with
+  static const std::array<std::pair<const char *, const char *>, 36> kSuffixes = {{
+      {"_N_m_s_per_rad", "N m s/rad"},
+      {"_N_m_per_rad", "N m/rad"},
+      {"_N_s_per_rad", "N s/rad"},
+      {"_N_s_per_m", "N s/m"},
+      {"_N_per_rad", "N/rad"},
+      {"_N_m_s", "N m s"},
+      {"_N_s", "N s"},
+      {"_W_kg", "W/kg"},
+      {"_deg_s", "deg/s"},
+      {"_per_s", "1/s"},
+      {"_Nm", "N m"},
+      {"_wingbeats", "wingbeats"},
+      {"_cycles", "wingbeats"}, // durations in wingbeats (tau_theta_cycles)
       {"_W_per_kg_muscle", "W/kg muscle"},
       {"_W_per_kg_body", "W/kg body"},
       {"_W_per_kg", "W/kg"},
@@ -476,6 +1291,9 @@ std::vector<std::pair<std::string, std::string>> time_series_columns(const Json 
 }
 
 std::vector<PlotInfo> run_plot_catalog(const Json &result) {
+  // flight and control results: their own plots (a time series of theirs is not a cycle)
+  if (const Json *an = analysis_of(result))
+    return analysis_catalog(result, *an);
   std::vector<PlotInfo> out;
   const auto cols = columns_of(result);
   if (cols.empty() || !cols.count("t_s"))
@@ -498,6 +1316,16 @@ std::vector<PlotInfo> run_plot_catalog(const Json &result) {
 
 Figure run_figure(const Json &result, const std::string &name, const PlotOptions &opt) {
   check_options(opt);
+  if (const Json *an = analysis_of(result)) {
+    if (auto fig = analysis_figure(result, *an, name, opt))
+      return std::move(*fig);
+    std::string known;
+    for (const auto &p : analysis_catalog(result, *an))
+      known += std::string(known.empty() ? "" : ", ") + p.name;
+    bad("/name", "no plot named '" + name + "' for a " + kind_of(*an) + " result (" +
+                     (known.empty() ? std::string("it has none") : "it has " + known) +
+                     "; the quasi-steady plots need a quasi-steady run)");
+  }
   for (const Kind &k : kCycleKinds)
     if (name == k.name)
       return cycle_figure(result, k, opt);
@@ -518,6 +1346,10 @@ Figure run_figure(const Json &result, const std::string &name, const PlotOptions
     known += std::string(known.empty() ? "" : ", ") + k.name;
   known += ", stroke";
   for (const ProfileKind &k : kProfileKinds)
+    known += std::string(", ") + k.name;
+  known += "; flight and control results: eigenvalues, pole_loci, stability_map, delay_map, "
+           "response, response_attitude, response_rates, response_velocity, response_position";
+  for (const PassiveKind &k : kPassiveKinds)
     known += std::string(", ") + k.name;
   bad("/name", "no plot named '" + name + "' (" + known +
                    "; GET /v1/runs/{id}/plots lists those that fit a run)");
@@ -551,10 +1383,21 @@ Figure sweep_figure(const Json &sweep, const Json &table, const SweepPlotOptions
   const Json &rows = table.at("rows");
   std::string y = opt.y;
   if (y.empty()) {
-    y = "vertical_force_mean_N";
+    // the headline value of the members' kind: flight and control results first (a quasi-
+    // steady run has none of these keys), then the vertical force
     bool found = false;
-    for (const auto &r : rows)
-      found = found || (r.contains(y) && r[y].is_number());
+    for (const char *key :
+         {"rms_pitch_error_deg", "delay_map_unstable_cells", "closed_loop_max_real_per_s",
+          "longitudinal_max_real_per_s", "free_flight_max_pitch_change_deg",
+          "trim_stroke_amplitude_deg", "vertical_force_mean_N"}) {
+      y = key;
+      for (const auto &r : rows)
+        found = found || (r.contains(y) && r[y].is_number());
+      if (found)
+        break;
+    }
+    if (!found)
+      y = "vertical_force_mean_N";
     if (!found)
       for (const auto &r : rows)
         if (y.empty() || !found)

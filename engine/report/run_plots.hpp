@@ -24,7 +24,10 @@ struct PlotInfo {
   std::vector<std::string> quantities; // default columns
 };
 
-// the plots this result supports (empty when it has no time series)
+// the plots this result supports: for a quasi-steady result its time-series plots (none
+// without a time series); for a flight or control result (an `analysis` member with `kind`)
+// eigenvalues, pole_loci, stability_map, delay_map, response..., passive_... as its analysis
+// has them (docs/API.md "Flight and control results"), never the quasi-steady ones
 std::vector<PlotInfo> run_plot_catalog(const Json &result);
 // the time-series columns with their units, for choosing quantities
 std::vector<std::pair<std::string, std::string>> time_series_columns(const Json &result);
@@ -37,7 +40,8 @@ render::Figure run_figure(const Json &result, const std::string &name, const Plo
 void check_options(const PlotOptions &opt);
 
 struct SweepPlotOptions {
-  std::string y;      // summary key (default: vertical_force_mean_N when present)
+  std::string y;      // summary key (default: the members' headline value, e.g.
+                      // closed_loop_max_real_per_s, else vertical_force_mean_N when present)
   std::string x;      // swept path (default: the first parameter)
   std::string series; // swept path, one line per value (default: the second parameter)
   bool map = false;   // heat map of y over (x, series) instead of lines

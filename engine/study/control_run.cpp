@@ -195,6 +195,69 @@ RunResult run_control(const RunConfig &cfg, const RunControl &control) {
     return finish_run(res, std::move(s), t0, control);
   }
 
+  // the fit first: the modes below are then those of the fitted gains
+  if (cc.analysis == A::kFit) {
+    report(0.2, "fit");
+    GainFitOptions o;
+    o.tau_theta_wingbeats = cc.tau_theta_cycles;
+    o.tau_thetadot_wingbeats = cc.tau_thetadot_cycles;
+    const GainFit fit = fit_pitch_gains(m, cc.trajectory, o);
+    if (!fit.ok) {
+      res.status = RunStatus::kFailed;
+      res.error = "fit: " + fit.reason;
+      return res;
+    }
+    static const char *names[3] = {"K_xdot", "K_thetadot_active", "K_theta"};
+    static const char *units[3] = {"N s/m", "N m s/rad", "N m/rad"};
+    static const GainKind kinds[3] = {GainKind::kForcePerVelocity,
+                                      GainKind::kTorquePerAngularVelocity,
+                                      GainKind::kTorquePerAngle};
+    Json g = Json::object();
+    for (int i = 0; i < 3; ++i) {
+      const Real hw = fit.ci95_half_width(i);
+      g[names[i]] = {{"value", fit.gains(i)},
+                     {"unit", units[i]},
+                     {"ci95_half_width", std::isfinite(hw) ? Json(hw) : Json(nullptr)},
+                     {"plus", gain_to_plus(fit.gains(i), kinds[i], sc)}};
+      s[std::string(names[i]) + "_fit"] = fit.gains(i);
+      if (std::isfinite(hw))
+        s[std::string(names[i]) + "_ci95_half_width"] = hw;
+      s[std::string(names[i]) + "_fit_plus"] = gain_to_plus(fit.gains(i), kinds[i], sc);
+    }
+    an["fit"] = {
+        {"gains", g},
+        {"initial_state",
+         {fit.initial_state(0), fit.initial_state(1), fit.initial_state(2), fit.initial_state(3)}},
+        {"rms_x_m", fit.rms_x_m},
+        {"rms_theta_rad", fit.rms_theta_rad},
+        {"iterations", fit.lm.iterations},
+        {"samples", cc.trajectory.size()},
+        {"method", "output error, Levenberg-Marquardt; 95 % intervals from s^2 (J^T J)^-1 "
+                   "and Student t (nlinfit / nlparci, seed 003 Table 3)"}};
+    s["fit_rms_x_m"] = fit.rms_x_m;
+    s["fit_rms_theta_deg"] = fit.rms_theta_rad * kRadToDeg;
+    // data and the fitted model at the sample times
+    std::vector<Real> xs, ths;
+    simulate_samples(fit.model, cc.tau_theta_cycles, cc.tau_thetadot_cycles, fit.initial_state,
+                     cc.trajectory.t_s, o.steps_per_wingbeat, xs, ths);
+    TimeSeries &ts = res.series;
+    const std::size_t n = cc.trajectory.size();
+    const std::size_t ct = add_column(ts, "t_s", "s", n), cx = add_column(ts, "x_m", "m", n),
+                      cth = add_column(ts, "theta_deg", "deg", n),
+                      cfx = add_column(ts, "x_fit_m", "m", n),
+                      cfth = add_column(ts, "theta_fit_deg", "deg", n);
+    for (std::size_t k = 0; k < n; ++k) {
+      ts.columns[ct][k] = cc.trajectory.t_s[k];
+      ts.columns[cx][k] = cc.trajectory.x_m[k];
+      ts.columns[cth][k] = cc.trajectory.theta_rad[k] * kRadToDeg;
+      ts.columns[cfx][k] = k < xs.size() ? xs[k] : 0;
+      ts.columns[cfth][k] = k < ths.size() ? ths[k] * kRadToDeg : 0;
+    }
+    res.series_note = "the measured trajectory and the fitted model at its sample times";
+    m = fit.model;
+    an["model"] = model_json(m, sc);
+  }
+
   // linear analysis of eq. 20: closed and open loop, and the stability map (Fig. 12)
   report(0.1, "eigen-analysis");
   const PitchEigen closed = analyse_pitch_modes(m, sc);
@@ -272,64 +335,6 @@ RunResult run_control(const RunConfig &cfg, const RunControl &control) {
       s["unstable_time_cycles"] = r.unstable_time_wingbeats;
     s["tau_theta_cycles"] = cc.tau_theta_cycles;
     s["tau_thetadot_cycles"] = cc.tau_thetadot_cycles;
-  } else if (cc.analysis == A::kFit) {
-    report(0.2, "fit");
-    GainFitOptions o;
-    o.tau_theta_wingbeats = cc.tau_theta_cycles;
-    o.tau_thetadot_wingbeats = cc.tau_thetadot_cycles;
-    const GainFit fit = fit_pitch_gains(m, cc.trajectory, o);
-    if (!fit.ok) {
-      res.status = RunStatus::kFailed;
-      res.error = "fit: " + fit.reason;
-      return res;
-    }
-    static const char *names[3] = {"K_xdot", "K_thetadot_active", "K_theta"};
-    static const char *units[3] = {"N s/m", "N m s/rad", "N m/rad"};
-    static const GainKind kinds[3] = {GainKind::kForcePerVelocity,
-                                      GainKind::kTorquePerAngularVelocity,
-                                      GainKind::kTorquePerAngle};
-    Json g = Json::object();
-    for (int i = 0; i < 3; ++i) {
-      const Real hw = fit.ci95_half_width(i);
-      g[names[i]] = {{"value", fit.gains(i)},
-                     {"unit", units[i]},
-                     {"ci95_half_width", std::isfinite(hw) ? Json(hw) : Json(nullptr)},
-                     {"plus", gain_to_plus(fit.gains(i), kinds[i], sc)}};
-      s[std::string(names[i]) + "_fit"] = fit.gains(i);
-      if (std::isfinite(hw))
-        s[std::string(names[i]) + "_ci95_half_width"] = hw;
-      s[std::string(names[i]) + "_fit_plus"] = gain_to_plus(fit.gains(i), kinds[i], sc);
-    }
-    an["fit"] = {
-        {"gains", g},
-        {"initial_state",
-         {fit.initial_state(0), fit.initial_state(1), fit.initial_state(2), fit.initial_state(3)}},
-        {"rms_x_m", fit.rms_x_m},
-        {"rms_theta_rad", fit.rms_theta_rad},
-        {"iterations", fit.lm.iterations},
-        {"samples", cc.trajectory.size()},
-        {"method", "output error, Levenberg-Marquardt; 95 % intervals from s^2 (J^T J)^-1 "
-                   "and Student t (nlinfit / nlparci, seed 003 Table 3)"}};
-    s["fit_rms_x_m"] = fit.rms_x_m;
-    s["fit_rms_theta_deg"] = fit.rms_theta_rad * kRadToDeg;
-    // data and the fitted model at the sample times
-    std::vector<Real> xs, ths;
-    simulate_samples(fit.model, cc.tau_theta_cycles, cc.tau_thetadot_cycles, fit.initial_state,
-                     cc.trajectory.t_s, o.steps_per_wingbeat, xs, ths);
-    TimeSeries &ts = res.series;
-    const std::size_t n = cc.trajectory.size();
-    const std::size_t ct = add_column(ts, "t_s", "s", n), cx = add_column(ts, "x_m", "m", n),
-                      cth = add_column(ts, "theta_deg", "deg", n),
-                      cfx = add_column(ts, "x_fit_m", "m", n),
-                      cfth = add_column(ts, "theta_fit_deg", "deg", n);
-    for (std::size_t k = 0; k < n; ++k) {
-      ts.columns[ct][k] = cc.trajectory.t_s[k];
-      ts.columns[cx][k] = cc.trajectory.x_m[k];
-      ts.columns[cth][k] = cc.trajectory.theta_rad[k] * kRadToDeg;
-      ts.columns[cfx][k] = k < xs.size() ? xs[k] : 0;
-      ts.columns[cfth][k] = k < ths.size() ? ths[k] * kRadToDeg : 0;
-    }
-    res.series_note = "the measured trajectory and the fitted model at its sample times";
   }
   res.analysis = std::move(an);
   return finish_run(res, std::move(s), t0, control);

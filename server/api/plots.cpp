@@ -45,7 +45,8 @@ std::vector<std::string> list_query(const Request &req, const char *key) {
   for (const auto &p : e.problems()) {
     // pointers into the stored result or sweep documents are not the client's query
     const bool q = p.pointer.rfind("/time_series", 0) != 0 && p.pointer.rfind("/spec", 0) != 0 &&
-                   p.pointer.rfind("/parameters", 0) != 0 && p.pointer.rfind("/rows", 0) != 0;
+                   p.pointer.rfind("/parameters", 0) != 0 && p.pointer.rfind("/rows", 0) != 0 &&
+                   p.pointer.rfind("/analysis", 0) != 0 && p.pointer.rfind("/tables", 0) != 0;
     query = query || q;
     errors.push_back({q ? "/query" + p.pointer : p.pointer, p.message});
   }

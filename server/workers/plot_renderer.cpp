@@ -94,8 +94,14 @@ std::vector<PlotArtifact> standard_plots(PlotRenderer &renderer, const std::stri
   for (const auto &info : report::run_plot_catalog(doc)) {
     if (stop && stop())
       break;
-    out.push_back({"plot_" + info.name + ".png", info.title,
-                   renderer.png(report::run_figure(doc, info.name, opt))});
+    // a plot whose data does not fit (SimError) is left out; the others are still stored, and
+    // the left-out one answers its error on request (GET .../plots/{name}.png)
+    try {
+      out.push_back({"plot_" + info.name + ".png", info.title,
+                     renderer.png(report::run_figure(doc, info.name, opt))});
+    } catch (const SimError &) {
+      continue;
+    }
   }
   return out;
 }

@@ -78,6 +78,7 @@ try {
   await scenario('d', 'runs list updates without reload, filters, pages; cancel; presets list sources', scenarioD, shared);
   await scenario('e', 'polls stop on 4xx and recover; a busy plot renderer; a refused y; object URLs freed', scenarioE, shared);
   await scenario('f', 'flexible-wing runs: hinge, disturbance and bending presets, their form sections, plots and units', scenarioF, shared);
+  await scenario('g', 'flight and control runs: pitch control from the form, its analysis tables, eigenvalue plot and units; a stability run', scenarioG, shared);
 } catch (e) {
   failed = true;
   console.error(`\nFAIL: ${e.message}`);
@@ -837,6 +838,87 @@ async function scenarioF(page, shared, step) {
   check(sp?.rows > 0 && Object.keys(sp.columns ?? {}).length > 0, `the result of a bending run has tables.spanwise_profiles: ${Object.keys(result.data?.tables ?? {}).join(', ') || 'no tables'}`);
   await page.locator('#resolved-spec > summary').click();
   await expectText(page.locator('#resolved-spec pre.json'), /"bending": \{[\s\S]*"profile_bins": 10/, 'the resolved spec with its bending member');
+}
+
+// --- g: flight-dynamics and pitch-control runs (docs/API.md "Flight and control results") ---
+async function scenarioG(page, shared, step) {
+  const { base } = shared;
+  step('a hover stability run through the API, to run while the form is filled');
+  const stab = await api(base, 'POST', '/v1/runs', { preset: 'hawkmoth-hover-stability', flight: { samples_per_cycle: 64, step_study: [0.02] } });
+  check(stab.status === 202, `POST /v1/runs of hawkmoth-hover-stability: ${stab.status} ${stab.text}`);
+
+  step('the new-run form of hawkmoth-pitch-control has its control section');
+  await openForm(page, base, 'hawkmoth-pitch-control');
+  check(await page.locator('#section-control').isVisible(), 'the control section is not shown');
+  check((await field(page, '/control/analysis').inputValue()).includes('linear'), `/control/analysis should show linear, shows "${await field(page, '/control/analysis').inputValue()}"`);
+  const posted = [];
+  page.on('request', (r) => {
+    if (r.method() === 'POST' && new URL(r.url()).pathname === '/v1/runs') posted.push(r.postDataJSON());
+  });
+  step('submit');
+  await page.click('#submit');
+  await page.waitForURL(/#\/runs\/\d+$/, { timeout: 10000 }).catch(async () => {
+    throw new Error(`the form did not go to the run page; error summary: ${await page.locator('#error-summary').textContent().catch(() => '')}`);
+  });
+  check(posted.length === 1 && JSON.stringify(posted[0]) === JSON.stringify({ preset: 'hawkmoth-pitch-control' }), `the body should be the preset alone, was ${JSON.stringify(posted)}`);
+  await expectText(page.locator('#run-status .badge'), /succeeded/, 'the run status', 20000);
+
+  step('the summary: the flight note, key results and units');
+  await expectText(page.locator('#summary-note'), /pitch-control analysis/, 'the note of a control summary');
+  await expectText(page.locator('#key-results'), /closed loop max real/, 'the key results');
+  const units = {
+    closed_loop_max_real_per_s: '1/s',
+    open_loop_mode1_imag_per_s: '1/s',
+    most_stable_K_theta_plus: '',
+  };
+  for (const [k, u] of Object.entries(units)) {
+    const row = page.locator(`#summary-table tr[data-key="${k}"]`);
+    await expectText(row.locator('td.num'), /^-?\d/, `the value of ${k}`);
+    const shown = ((await row.locator('td.unit').textContent()) ?? '').trim();
+    check(shown === u, `the unit of ${k} should be "${u}", is "${shown}"`);
+  }
+  await expectText(page.locator('#summary-table tr[data-key="closed_loop_max_real_per_s"] td.num'), /^-8\.5/, 'closed_loop_max_real_per_s (seed 003 Table 4: -8.60)');
+  await expectText(page.locator('#summary-table tr[data-key="most_stable_K_theta_plus"] th'), /most stable K theta⁺/, 'a + value as the quantity');
+
+  step('the analysis: modes with their eigenvalues in 1/s, gains with units');
+  await expectText(page.locator('#analysis-kind'), /Pitch control: linear/, 'the analysis kind');
+  const closed = page.locator('#modes-closed-loop');
+  await expectText(closed.locator('caption'), /Closed loop/, 'the closed-loop modes table');
+  await expectText(closed.locator('thead'), /Eigenvalue λ \[1\/s\]/, 'the eigenvalue column with its unit');
+  check((await closed.locator('tbody tr').count()) === 3, `3 closed-loop modes (seed 003 Table 4), found ${await closed.locator('tbody tr').count()}`);
+  await expectText(closed.locator('tr[data-kind="stable oscillation"] td.num').first(), /^-8\.5\d* ± 14\.8/, 'the oscillatory mode -8.6 ± 14.8i');
+  check((await page.locator('#modes-open-loop tr[data-kind="unstable oscillation"]').count()) === 1, 'the open loop has its unstable oscillation');
+  const kTheta = page.locator('#model-gains tr[data-gain="K_theta"]');
+  await expectText(kTheta.locator('td.unit'), /^N·m\/rad$/, 'the unit of K_theta');
+  await expectText(kTheta.locator('td.num').last(), /^0\.85/, 'K_theta+ (seed 003: 0.9)');
+  await expectText(page.locator('#analysis-stability-map'), /11 × 11|31 × 31/, 'the stability map grid');
+
+  step('the eigenvalue and stability-map plots load');
+  await loadedPlots(page, ['eigenvalues', 'stability_map']);
+  await expectText(page.locator('#plots figure:has(img[data-plot="eigenvalues"]) figcaption'), /seed 003/, 'the eigenvalue plot caption');
+
+  step('the stability run: trim, derivatives with units, modes, pole loci');
+  await page.goto(`${base}/#/runs/${stab.data.id}`);
+  await expectText(page.locator('#run-status .badge'), /succeeded/, 'the stability run status', 20000);
+  await expectText(page.locator('#trim-status'), /^Trimmed in \d+ iterations/, 'the trim status');
+  check((await page.locator('#trim-controls tr[data-control="stroke_amplitude"] td.num').count()) === 2, 'the trimmed and initial stroke amplitude');
+  await expectText(page.locator('#derivatives-longitudinal tr[data-derivative="X_u"] td.unit'), /^N·s\/m$/, 'the unit of X_u');
+  await expectText(page.locator('#derivatives-longitudinal tr[data-derivative="M_q"] td.unit'), /^N·m·s\/rad$/, 'the unit of M_q');
+  await expectText(page.locator('#modes-longitudinal thead'), /\[1\/s\]/, 'the longitudinal modes with 1/s');
+  check((await page.locator('#modes-lateral tbody tr').count()) >= 3, 'the lateral modes');
+  await expectText(page.locator('#summary-table tr[data-key="X_u_N_s_per_m"] td.unit'), /^N·s\/m$/, 'the summary unit of X_u_N_s_per_m');
+  await expectText(page.locator('#summary-table tr[data-key="longitudinal_max_real_per_s"] td.unit'), /^1\/s$/, 'the summary unit of longitudinal_max_real_per_s');
+  await loadedPlots(page, ['eigenvalues', 'pole_loci']);
+  check((await page.locator('#plots img.plot[data-plot="kinematics"]').count()) === 0, 'a stability run has no kinematics plot');
+
+  step('a quasi-steady run has no analysis section');
+  if (shared.runA) {
+    await page.goto(`${base}/#/runs/${shared.runA}`);
+    await expectText(page.locator('#run-status .badge'), /succeeded/, 'the quasi-steady run status');
+    await page.locator('#plots img.plot, #no-plots').first().waitFor();
+    check((await page.locator('#analysis h2').count()) === 0, 'the quasi-steady run shows an analysis section');
+    await expectText(page.locator('#summary-note'), /Cycle means/, 'the quasi-steady summary note');
+  }
 }
 
 /** the named plots of the run page are images that loaded (lazy ones scrolled to) */

@@ -5,7 +5,7 @@
 const UNIT_SYMBOLS = {
   W: 'W', N: 'N', J: 'J', m: 'm', s: 's', kg: 'kg', g: 'g', Pa: 'Pa', rad: 'rad',
   deg: 'deg', hz: 'Hz', Hz: 'Hz', m2: 'm²', m3: 'm³', cycle: 'cycle', K: 'K', V: 'V',
-  wingbeats: 'wingbeats',
+  wingbeats: 'wingbeats', cycles: 'wingbeats', Nm: 'N·m',
 };
 // words that qualify the last unit of a "per" unit: _W_per_kg_body -> W/kg body
 const QUALIFIERS = new Set(['body', 'muscle', 'wing', 'wings']);
@@ -17,10 +17,14 @@ const QUALIFIERS = new Set(['body', 'muscle', 'wing', 'wings']);
  *   tip_velocity_mean_m_s      -> {quantity: 'tip velocity mean', unit: 'm/s'}
  *   inertial_pitch_moment_mean_N_m -> unit 'N·m';  air_density_kg_m3 -> 'kg/m³'
  *   steps_per_cycle, r1_over_R, aspect_ratio -> no unit
+ *   closed_loop_max_real_per_s -> {quantity: 'closed loop max real', unit: '1/s'} (a rate)
+ *   X_u_plus -> {quantity: 'X u⁺', unit: ''} (seed 003's non-dimensional '+' values)
  * The quantity keeps at least one word; "x_per_cycle" after a non-unit word is a count.
  */
 export function splitUnit(key) {
   const tokens = String(key).split('_');
+  if (tokens.length >= 2 && tokens[tokens.length - 1] === 'plus')
+    return { quantity: `${tokens.slice(0, -1).join(' ')}⁺`, unit: '' };
   const isUnit = (t) => Object.prototype.hasOwnProperty.call(UNIT_SYMBOLS, t);
   let end = tokens.length;
   let qualifier = '';
@@ -33,6 +37,12 @@ export function splitUnit(key) {
   while (start > 1 && (isUnit(tokens[start - 1]) || (tokens[start - 1] === 'per' && start < end))) start -= 1;
   while (start < end && tokens[start] === 'per') start += 1;
   const group = tokens.slice(start, end);
+  // something per second is a rate, whatever it counts: eigenvalues (real_per_s) in 1/s
+  // "_cycles" is a duration in wingbeats after a name of two words (tau_theta_cycles); after
+  // one word it stays a count (max_cycles, disturbance_cycles)
+  if (group.length === 1 && group[0] === 'cycles' && start < 2) return noUnit(key);
+  if (!qualifier && group.length === 1 && group[0] === 's' && tokens[start - 1] === 'per' && start >= 2)
+    return { quantity: tokens.slice(0, start - 1).join(' '), unit: '1/s' };
   if (
     group.length === 0 ||
     tokens[start - 1] === 'per' || // steps_per_cycle: a count, not a unit
@@ -70,6 +80,7 @@ function formatRun(run) {
     if (b === 's' && ['m', 'm2', 'm3', 'rad', 'deg'].includes(a)) return `${sym[0]}/s`;
     if (b === 'm3' && (a === 'kg' || a === 'J')) return `${sym[0]}/m³`; // densities: kg/m³, J/m³ (strain energy)
     if (a === 'kg' && b === 'm2') return 'kg·m²';
+    if (a === 'W' && b === 'kg') return 'W/kg'; // a specific power (..._W_kg)
   }
   return sym.join('·');
 }
@@ -92,6 +103,23 @@ export function formatNumber(x, digits = 4) {
     return `${trimZeros(m)}e${e.replace('+', '')}`;
   }
   return trimZeros(x.toPrecision(digits));
+}
+
+/**
+ * A complex number [re, im] (the result documents' form): "-8.572 ± 14.82i" for a conjugate
+ * pair, "-16.01" when real, "1.2 + 3.4i" otherwise; '' for anything else.
+ */
+export function formatComplex(z, pair = false, digits = 4) {
+  if (!Array.isArray(z) || z.length !== 2 || typeof z[0] !== 'number' || typeof z[1] !== 'number') return '';
+  const [re, im] = z;
+  if (im === 0) return formatNumber(re, digits);
+  const mag = formatNumber(Math.abs(im), digits);
+  return `${formatNumber(re, digits)} ${pair ? '±' : im < 0 ? '−' : '+'} ${mag}i`;
+}
+
+/** a unit as the engine writes it ("N m/rad", "N s") the way the front end shows units: N·m/rad */
+export function formatUnitText(u) {
+  return typeof u === 'string' ? u.trim().split(/\s+/).join('·') : '';
 }
 
 function trimZeros(s) {

@@ -4,10 +4,22 @@ import * as api from './api.js';
 import { h, setChildren, announce, statusBadge, progressBar, errorBox, pageHeading, loading, busyNotice } from './dom.js';
 import { splitUnit, formatNumber, timeAgo, duration } from './format.js';
 import { href } from './router.js';
+import { analysisView } from './analysis.js';
 
 const TERMINAL = new Set(['succeeded', 'failed', 'cancelled', 'timed_out']);
 const WAIT_S = 25;
 const KEY_RESULTS = ['vertical_force_mean_N', 'vertical_force_over_weight', 'total_power_mean_W', 'total_power_W_per_kg_body', 'efficiency_N_per_W', 'reynolds_number'];
+// flight-dynamics and pitch-control runs (docs/API.md "Flight and control results"): their
+// headline values instead; a summary with any of FLIGHT_MARKS is one of theirs
+const FLIGHT_KEY_RESULTS = [
+  'trim_stroke_amplitude_deg', 'longitudinal_max_real_per_s', 'longitudinal_unstable_modes', 'lateral_max_real_per_s',
+  'free_flight_max_pitch_change_deg', 'free_flight_final_u_m_s',
+  'closed_loop_max_real_per_s', 'closed_loop_stable', 'open_loop_max_real_per_s', 'min_stabilising_K_thetadot_plus_without_K_theta',
+  'delay_tolerance_tau_theta_cycles', 'delay_tolerance_tau_thetadot_cycles', 'rms_pitch_error_deg',
+  'K_theta_fit_plus', 'K_thetadot_active_fit_plus', 'K_xdot_fit_plus',
+  'X_xdot_plus', 'K_xdot_theta_plus', 'M_thetadot_plus',
+];
+const FLIGHT_MARKS = ['trim_iterations', 'closed_loop_max_real_per_s', 'X_xdot_N_s_per_m'];
 
 export const page = {
   title: (ctx) => `Run ${ctx.params.id}`,
@@ -20,6 +32,7 @@ export const page = {
     const errorSlot = h('div', { id: 'run-error' });
     const facts = h('dl', { class: 'facts' });
     const summarySlot = h('section', { 'aria-labelledby': 'summary-h', id: 'summary' });
+    const analysisSlot = h('section', { 'aria-labelledby': 'analysis-h', id: 'analysis' });
     const plotsSlot = h('section', { 'aria-labelledby': 'plots-h', id: 'plots' });
     const filesSlot = h('section', { 'aria-labelledby': 'files-h', id: 'downloads' });
     const specSlot = h('section', { 'aria-labelledby': 'spec-h', id: 'spec' });
@@ -31,6 +44,7 @@ export const page = {
       errorSlot,
       facts,
       summarySlot,
+      analysisSlot,
       plotsSlot,
       filesSlot,
       specSlot,
@@ -80,12 +94,37 @@ export const page = {
       if (r.status === 'succeeded' && !finishedShown) {
         finishedShown = true;
         showSummary(r.summary ?? {});
+        showAnalysis();
         showOutputs(r);
       } else if (!finishedShown) {
         setChildren(summarySlot);
+        setChildren(analysisSlot);
         setChildren(plotsSlot);
         setChildren(filesSlot);
       }
+    };
+
+    // the lean result document (no time series), fetched once: the analysis and the resolved spec
+    let resultDoc = null;
+    const result = () => (resultDoc ??= api.get(`/v1/runs/${id}/result`, { signal: ctx.signal }).catch((e) => {
+      resultDoc = null;
+      throw e;
+    }));
+
+    // flight and control runs: trim, modes, derivatives, gains from the result's `analysis`
+    const showAnalysis = async () => {
+      let res;
+      try {
+        res = await result();
+      } catch (e) {
+        if (e.name === 'AbortError' || stopped) return;
+        setChildren(analysisSlot, h('h2', { id: 'analysis-h' }, 'Analysis'), errorBox(e, 'The result could not be loaded'));
+        return;
+      }
+      if (stopped) return;
+      const view = analysisView(res?.analysis);
+      if (!view) return; // a quasi-steady run: nothing beyond its summary
+      setChildren(analysisSlot, h('h2', { id: 'analysis-h' }, 'Analysis'), ...view);
     };
 
     const showSpec = (r) => {
@@ -103,7 +142,7 @@ export const page = {
         if (!full.open || resolved.childElementCount) return;
         resolved.append(loading());
         try {
-          const res = await api.get(`/v1/runs/${id}/result`, { signal: ctx.signal });
+          const res = await result();
           setChildren(resolved, h('pre', { class: 'json', tabindex: '0' }, JSON.stringify(res.spec ?? res.resolved_spec ?? res, null, 2)));
         } catch (e) {
           setChildren(resolved, h('p', { class: 'muted' }, e.status === 409 ? 'The resolved spec is in the result, once the run has succeeded.' : e.message));
@@ -135,7 +174,8 @@ export const page = {
           h('thead', null, h('tr', null, h('th', { scope: 'col' }, 'Quantity'), h('th', { scope: 'col', class: 'num' }, 'Value'), h('th', { scope: 'col' }, 'Unit'))),
           h('tbody', null, ks.map(rowOf)),
         );
-      const key = KEY_RESULTS.filter((k) => k in summary);
+      const flight = FLIGHT_MARKS.some((k) => k in summary);
+      const key = (flight ? FLIGHT_KEY_RESULTS : KEY_RESULTS).filter((k) => k in summary);
       const half = Math.ceil(keys.length / 2);
       const all = h(
         'div',
@@ -150,7 +190,13 @@ export const page = {
       setChildren(
         summarySlot,
         h('h2', { id: 'summary-h' }, 'Summary'),
-        h('p', { class: 'muted' }, 'Cycle means over the last cycle, SI units (docs/MODEL.md).'),
+        h(
+          'p',
+          { class: 'muted', id: 'summary-note' },
+          flight
+            ? 'Results of the flight-dynamics or pitch-control analysis, SI units in the key names (eigenvalues in 1/s, ⁺ values non-dimensional as in seed 003); the tables are under Analysis.'
+            : 'Cycle means over the last cycle, SI units (docs/MODEL.md).',
+        ),
         key.length
           ? h(
               'dl',

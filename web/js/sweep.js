@@ -7,7 +7,10 @@ import { href } from './router.js';
 
 const STATES = ['queued', 'running', 'retry_wait', 'succeeded', 'failed', 'cancelled', 'timed_out'];
 const FINISHED = ['succeeded', 'failed', 'cancelled', 'timed_out'];
-const DEFAULT_FIELDS = ['vertical_force_mean_N', 'vertical_force_over_weight', 'total_power_mean_W'];
+const DEFAULT_FIELDS = ['vertical_force_mean_N', 'vertical_force_over_weight', 'total_power_mean_W', 'closed_loop_max_real_per_s', 'closed_loop_stable', 'longitudinal_max_real_per_s', 'rms_pitch_error_deg'];
+// the default y: the headline value of the members' kind, as the server's sweep plot picks it
+// (flight and control runs first; a quasi-steady run has none of their keys)
+const DEFAULT_Y = ['rms_pitch_error_deg', 'delay_map_unstable_cells', 'closed_loop_max_real_per_s', 'longitudinal_max_real_per_s', 'free_flight_max_pitch_change_deg', 'trim_stroke_amplitude_deg', 'vertical_force_mean_N'];
 
 export const page = {
   title: (ctx) => `Sweep ${ctx.params.id}`,
@@ -160,7 +163,7 @@ export const page = {
       );
       const yPrev = ySel.value;
       setChildren(ySel, ...keys.map((k) => h('option', { value: k }, labelOf(k))));
-      ySel.value = yPrev && keys.includes(yPrev) ? yPrev : keys.includes('vertical_force_mean_N') ? 'vertical_force_mean_N' : keys[0];
+      ySel.value = yPrev && keys.includes(yPrev) ? yPrev : DEFAULT_Y.find((k) => keys.includes(k)) ?? keys[0];
     };
 
     // summary keys: from a succeeded member
