@@ -18,6 +18,12 @@ const Eigen::DiagonalMatrix<Real, 3> kFlip(1, -1, -1);
 
 std::string to_string(Control c) { return kControlNames[static_cast<int>(c)]; }
 
+Vec3 wing_weight_moment(const Vec3 &S, Real theta, Real phi, Real g) {
+  const Vec3 gb =
+      g * Vec3(-std::sin(theta), std::cos(theta) * std::sin(phi), std::cos(theta) * std::cos(phi));
+  return S.cross(gb);
+}
+
 bool parse_control(const std::string &name, Control &out) {
   for (int i = 0; i < kControlCount; ++i)
     if (name == kControlNames[i]) {
@@ -100,7 +106,7 @@ AveragedLoads CycleAverager::evaluate(const ControlValues &c, const BodyRates &b
   P.velocity_m_s = P.R_GB * (kFlip * Vec3(br.u, br.v, br.w)); // relative to the air
   P.omega_rad_s = P.R_GB * (kFlip * Vec3(br.p, br.q, br.r));
   const Real f = setup_.frequency_hz;
-  Vec3 F = Vec3::Zero(), Mo = Vec3::Zero();
+  Vec3 F = Vec3::Zero(), Mo = Vec3::Zero(), S = Vec3::Zero();
   Real power = 0;
   bool finite = true;
   for (int k = 0; k < steps_; ++k) {
@@ -113,9 +119,21 @@ AveragedLoads CycleAverager::evaluate(const ControlValues &c, const BodyRates &b
       F += ld_.f_aero;
       Mo += ld_.m_aero_hinge + (ws_.hinge_pos - P.position_m).cross(ld_.f_aero);
       power += ld_.p_aero_W;
+      // the wing's centre of mass from the body's (engine body frame B)
+      Mat3 E;
+      E.col(0) = ws_.e_c;
+      E.col(1) = ws_.e_s;
+      E.col(2) = ws_.e_n;
+      S += setup_.mass.wing_mass_kg *
+           (P.R_GB.transpose() * (ws_.hinge_pos - P.position_m + E * setup_.mass.wing_com_local_m));
     }
   }
   AveragedLoads out;
+  out.wing_first_moment_kg_m = kFlip * (S / steps_);
+  out.M_gravity =
+      wing_weight_moment(out.wing_first_moment_kg_m, c[static_cast<int>(Control::kBodyAngle)], 0,
+                         setup_.gravity_m_s2)
+          .y();
   out.force_G_N = F / steps_;
   out.moment_cg_G_Nm = Mo / steps_;
   out.aero_power_W = power / steps_;

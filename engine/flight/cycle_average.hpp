@@ -48,8 +48,19 @@ struct AveragedLoads {
   Vec3 force_G_N = Vec3::Zero();
   Vec3 moment_cg_G_Nm = Vec3::Zero();
   Real aero_power_W = 0; // both wings, cycle mean
+  // the wings' weight: their cycle-mean first moment of mass about the body's centre of mass,
+  // sum m_w mean(r_i), flight-dynamics body axes [kg m], and the nose-up moment of their
+  // weight at this attitude [N m] (it does not average out: the wings' mean centre of mass is
+  // not the body's; seed 001 eq. A2's r_wg x m_w g)
+  Vec3 wing_first_moment_kg_m = Vec3::Zero();
+  Real M_gravity = 0;
   bool finite = true;
 };
+
+// Moments of the wings' weight about the body's centre of mass [N m], flight-dynamics body
+// axes, for their first moment S (AveragedLoads::wing_first_moment_kg_m) at pitch theta and
+// roll phi: g_b = g (-sin theta, cos theta sin phi, cos theta cos phi), M = S x g_b.
+Vec3 wing_weight_moment(const Vec3 &S_kg_m, Real theta_rad, Real phi_rad, Real g_m_s2);
 
 // What the averaged model needs of the insect.
 struct FlightSetup {

@@ -289,12 +289,13 @@ FreeFlightResult integrate_free_flight(FreeFlightModel &model, const FlightState
 }
 
 FlightState cycle_mean_release(FreeFlightModel &model, const FlightState &target, Real t0, Real f,
-                               int steps, int iterations, Real *mismatch) {
+                               int steps, int iterations, ReleaseMismatch *mismatch) {
   FlightState x0 = target;
   const Real h = 1.0 / (f * steps);
   const Mat3 Rt = target.R_GB();
-  Real miss = 0;
-  for (int it = 0; it < iterations; ++it) {
+  ReleaseMismatch miss;
+  // iterations corrections, and one more cycle to measure what is left
+  for (int it = 0; it <= iterations; ++it) {
     // rectangle-rule means over the first cycle
     Vec3 v = Vec3::Zero(), w = Vec3::Zero(), rot = Vec3::Zero();
     FlightState x = x0;
@@ -306,8 +307,8 @@ FlightState cycle_mean_release(FreeFlightModel &model, const FlightState &target
       x = model.step(t0 + static_cast<Real>(k) * h, x, h);
     }
     const Vec3 dv = v - target.velocity_m_s, dw = w - target.omega_body_rad_s;
-    miss = dv.norm() + dw.norm() + rot.norm();
-    if (!std::isfinite(miss))
+    miss = {dv.norm(), dw.norm(), rot.norm()};
+    if (it == iterations || !std::isfinite(miss.velocity_m_s + miss.rate_rad_s + miss.attitude_rad))
       break;
     x0.velocity_m_s -= dv;
     x0.omega_body_rad_s -= dw;

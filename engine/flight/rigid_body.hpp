@@ -153,9 +153,12 @@ FreeFlightResult integrate_free_flight(FreeFlightModel &model, const FlightState
 // periodic motion (a perturbation of the size of the within-cycle oscillation). This shoots
 // for the initial state whose first-cycle means of velocity, body rates and attitude are
 // those of `target` (fixed-point iterations of one cycle each; the residual, in m/s, rad/s
-// and rad, is returned in `mismatch`).
+// and rad, of the returned state, measured over one more cycle, is returned in `mismatch`).
+struct ReleaseMismatch {
+  Real velocity_m_s = 0, rate_rad_s = 0, attitude_rad = 0; // first-cycle mean - target
+};
 FlightState cycle_mean_release(FreeFlightModel &model, const FlightState &target, Real t0_s,
                                Real frequency_hz, int steps_per_cycle, int iterations,
-                               Real *mismatch = nullptr);
+                               ReleaseMismatch *mismatch = nullptr);
 
 } // namespace wb

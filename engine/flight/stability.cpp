@@ -136,18 +136,19 @@ void derivatives_at(CycleAverager &avg, const ControlValues &c, const BodyRates 
 }
 
 Eigen::Matrix4d longitudinal_matrix(const Derivatives9 &d, Real m, Real I, const BodyRates &ref,
-                                    Real th, Real g) {
+                                    Real th, Real g, const Vec3 &S) {
+  const Real M_theta = g * (S.x() * std::sin(th) - S.z() * std::cos(th));
   Eigen::Matrix4d A;
   // seed 001 eq. 2.4 in flight-dynamics body axes
   A << d[0] / m, d[1] / m, d[2] / m - ref.w, -g * std::cos(th), //
       d[3] / m, d[4] / m, d[5] / m + ref.u, -g * std::sin(th),  //
-      d[6] / I, d[7] / I, d[8] / I, 0,                          //
+      d[6] / I, d[7] / I, d[8] / I, M_theta / I,                //
       0, 0, 1, 0;
   return A;
 }
 
 Eigen::Matrix4d lateral_matrix(const Derivatives9 &d, Real m, const Mat3 &In, const BodyRates &ref,
-                               Real th, Real g) {
+                               Real th, Real g, const Vec3 &S) {
   // [I_xx -I_xz; -I_xz I_zz]^-1 applied to the L and N rows
   Eigen::Matrix2d J;
   J << In(0, 0), In(0, 2), In(2, 0), In(2, 2); // I(0,2) = -I_xz in tensor form
@@ -155,10 +156,12 @@ Eigen::Matrix4d lateral_matrix(const Derivatives9 &d, Real m, const Mat3 &In, co
   Eigen::Matrix<Real, 2, 3> LN;
   LN << d[3], d[4], d[5], d[6], d[7], d[8];
   const Eigen::Matrix<Real, 2, 3> pr = Ji * LN;
+  const Eigen::Vector2d phi =
+      Ji * Eigen::Vector2d(-g * S.z() * std::cos(th), g * S.x() * std::cos(th));
   Eigen::Matrix4d A;
   A << d[0] / m, d[1] / m + ref.w, d[2] / m - ref.u, g * std::cos(th), //
-      pr(0, 0), pr(0, 1), pr(0, 2), 0,                                 //
-      pr(1, 0), pr(1, 1), pr(1, 2), 0,                                 //
+      pr(0, 0), pr(0, 1), pr(0, 2), phi(0),                            //
+      pr(1, 0), pr(1, 1), pr(1, 2), phi(1),                            //
       0, 1, std::tan(th), 0;
   return A;
 }
@@ -184,16 +187,19 @@ StabilityResult analyse_stability(CycleAverager &avg, const ControlValues &c,
     derivatives_at(avg, c, res.reference, fr, opt.lateral, row.longitudinal, row.lateral);
     res.step_study.push_back(row);
   }
+  res.wing_first_moment_kg_m = avg.evaluate(c, res.reference).wing_first_moment_kg_m;
+  const Vec3 &S = res.wing_first_moment_kg_m;
+  res.M_theta_N_m_per_rad = g * (S.x() * std::sin(theta0) - S.z() * std::cos(theta0));
   res.longitudinal_nondim = nondimensional_longitudinal(res.longitudinal, res.scales);
   res.lateral_nondim = nondimensional_lateral(res.lateral, res.scales);
   const Real Iyy = res.inertia_kg_m2(1, 1);
   res.A_longitudinal =
-      longitudinal_matrix(res.longitudinal, res.mass_kg, Iyy, res.reference, theta0, g);
+      longitudinal_matrix(res.longitudinal, res.mass_kg, Iyy, res.reference, theta0, g, S);
   res.modes_longitudinal = analyse_modes(res.A_longitudinal, s.frequency_hz,
                                          1e-9 * res.A_longitudinal.cwiseAbs().maxCoeff());
   if (opt.lateral) {
     res.A_lateral =
-        lateral_matrix(res.lateral, res.mass_kg, res.inertia_kg_m2, res.reference, theta0, g);
+        lateral_matrix(res.lateral, res.mass_kg, res.inertia_kg_m2, res.reference, theta0, g, S);
     res.modes_lateral =
         analyse_modes(res.A_lateral, s.frequency_hz, 1e-9 * res.A_lateral.cwiseAbs().maxCoeff());
   }
@@ -235,7 +241,7 @@ StabilityResult analyse_stability(CycleAverager &avg, const ControlValues &c,
       d[i] *= fac;
       L.factors.push_back(fac);
       L.eigenvalues.push_back(
-          eigenvalues(longitudinal_matrix(d, res.mass_kg, Iyy, res.reference, theta0, g)));
+          eigenvalues(longitudinal_matrix(d, res.mass_kg, Iyy, res.reference, theta0, g, S)));
     }
     res.pole_loci.push_back(std::move(L));
   }

@@ -12,12 +12,15 @@
 //   u' = X/m - q w - g sin(theta),  w' = Z/m + q u + g cos(theta),  q' = M/I_yy,  theta' = q
 //   A = [ X_u/m  X_w/m  X_q/m - w0  -g cos(theta0) ]
 //       [ Z_u/m  Z_w/m  Z_q/m + u0  -g sin(theta0) ]
-//       [ M_u/I  M_w/I  M_q/I        0             ]
+//       [ M_u/I  M_w/I  M_q/I        M_theta/I     ]
 //       [ 0      0      1            0             ]                      (seed 001 eq. 2.4)
+// M_theta is the change of the wings' weight moment with attitude (their mean centre of mass
+// is not the body's; zero in seed 001's eq. 2.4, which puts the wings at the centre of mass).
 // Seed 001 prints +g in the first row: its x or theta points the other way; the eigenvalues
 // are the same. B holds the derivatives of (u', w', q', theta') with respect to the kinematic
 // controls (eq. 2.3). Lateral model, state [v, p, r, phi]:
-//   v' = Y/m + p w0 - r u0 + g cos(theta0) phi,  [I_xx -I_xz; -I_xz I_zz] [p'; r'] = [L; N],
+//   v' = Y/m + p w0 - r u0 + g cos(theta0) phi,
+//   [I_xx -I_xz; -I_xz I_zz] [p'; r'] = [L + L_phi phi; N + N_phi phi] (the wings' weight),
 //   phi' = p + tan(theta0) r.
 // m is the total mass, the inertias those of the body plus the cycle-mean of the wings' about
 // the body's centre of mass.
@@ -88,6 +91,8 @@ struct StabilityResult {
   Mat3 inertia_kg_m2 = Mat3::Zero(); // flight-dynamics body axes, about the centre of mass
   ReferenceScales scales;
   Derivatives9 longitudinal{}, lateral{};
+  Vec3 wing_first_moment_kg_m = Vec3::Zero(); // of the trimmed wingbeat, flight-dynamics axes
+  Real M_theta_N_m_per_rad = 0;               // the wings' weight, pitch row of A (x I_yy)
   Derivatives9 longitudinal_nondim{}, lateral_nondim{};
   Eigen::Matrix4d A_longitudinal = Eigen::Matrix4d::Zero();
   Eigen::Matrix4d A_lateral = Eigen::Matrix4d::Zero();
@@ -104,10 +109,16 @@ void derivatives_at(CycleAverager &avg, const ControlValues &c, const BodyRates 
                     bool lateral, Derivatives9 &lon, Derivatives9 &lat);
 
 // the 4 x 4 system matrices from the derivatives (see the header comment)
+// S_kg_m: the wings' first moment of mass about the body's centre of mass (AveragedLoads); its
+// weight's moment changes with attitude: M_theta = g (S_x sin theta0 - S_z cos theta0) in the
+// pitch row, L_phi = -g S_z cos theta0 and N_phi = g S_x cos theta0 in the lateral one
+// (flight-dynamics axes; a wing centre of mass above the body's, S_z < 0, destabilises)
 Eigen::Matrix4d longitudinal_matrix(const Derivatives9 &d, Real mass_kg, Real Iyy_kg_m2,
-                                    const BodyRates &ref, Real theta0_rad, Real g_m_s2);
+                                    const BodyRates &ref, Real theta0_rad, Real g_m_s2,
+                                    const Vec3 &S_kg_m = Vec3::Zero());
 Eigen::Matrix4d lateral_matrix(const Derivatives9 &d, Real mass_kg, const Mat3 &inertia_kg_m2,
-                               const BodyRates &ref, Real theta0_rad, Real g_m_s2);
+                               const BodyRates &ref, Real theta0_rad, Real g_m_s2,
+                               const Vec3 &S_kg_m = Vec3::Zero());
 
 StabilityResult analyse_stability(CycleAverager &avg, const ControlValues &trimmed,
                                   const StabilityOptions &options);

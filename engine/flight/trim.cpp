@@ -14,7 +14,9 @@ Eigen::Vector3d trim_residuals(CycleAverager &avg, const ControlValues &c, Avera
   if (out)
     *out = L;
   const Real W = s.weight_N(), R = s.wing.length_m;
-  return {L.force_G_N.x() / W, (L.force_G_N.z() - W) / W, L.M / (W * R)};
+  // the pitch moment of the air and of the wings' weight (their mean centre of mass is not
+  // the body's)
+  return {L.force_G_N.x() / W, (L.force_G_N.z() - W) / W, (L.M + L.M_gravity) / (W * R)};
 }
 
 TrimResult trim(CycleAverager &avg, const TrimOptions &opt) {

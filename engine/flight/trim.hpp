@@ -7,7 +7,7 @@
 // flapping), for the flight velocity of the setup (zero in hover):
 //   r_1 = F_x / W,   r_2 = (F_z - W) / W,   r_3 = M / (W R)
 // with F the aerodynamic force in G (x forward, z up), M the nose-up moment about the body's
-// centre of mass,
+// centre of mass of the air and of the wings' weight,
 // W = m g the weight and R the wing length. Unknowns are any chosen subset of the controls
 // within bounds; Levenberg-Marquardt (flight/least_squares) with finite-difference Jacobians
 // solves the square (3 controls) or least-squares problem. Trim succeeds when every residual is

@@ -107,10 +107,11 @@ void trim_summary(Json &s, const TrimResult &t, const FlightSetup &setup) {
   s["trim_cycle_averages"] = t.evaluations;
   s["vertical_force_mean_N"] = t.loads.force_G_N.z();
   s["horizontal_force_mean_N"] = t.loads.force_G_N.x();
-  s["pitch_moment_mean_Nm"] = t.loads.M;
+  s["pitch_moment_mean_N_m"] = t.loads.M;
+  s["wing_weight_pitch_moment_N_m"] = t.loads.M_gravity;
   s["aero_power_mean_W"] = t.loads.aero_power_W;
   s["weight_N"] = setup.weight_N();
-  s["body_mass_specific_aero_power_W_kg"] = t.loads.aero_power_W / setup.mass.total_mass_kg();
+  s["total_mass_specific_aero_power_W_per_kg"] = t.loads.aero_power_W / setup.mass.total_mass_kg();
 }
 
 Json derivatives_json(const Derivatives9 &d, const Derivatives9 &nd, const char *const *names,
@@ -292,6 +293,13 @@ RunResult run_flight(const RunConfig &cfg, const RunControl &control) {
     }
     trim_summary(s, t, setup);
     c = t.controls;
+  } else {
+    // untrimmed: how far the given kinematics are from equilibrium (the linearisation and the
+    // release are about this state all the same)
+    const Eigen::Vector3d r = trim_residuals(avg, c, nullptr);
+    s["equilibrium_residual_horizontal"] = r(0);
+    s["equilibrium_residual_vertical"] = r(1);
+    s["equilibrium_residual_pitch"] = r(2);
   }
   if (stopped(control))
     return cancelled(res);
@@ -322,13 +330,15 @@ RunResult run_flight(const RunConfig &cfg, const RunControl &control) {
     // (flight/rigid_body.hpp), then the perturbation on top
     FlightState target = pitched_state(chi - fc.pitch_perturbation_rad);
     target.velocity_m_s = setup.body.velocity_m_s;
-    Real mismatch = 0;
+    ReleaseMismatch mismatch;
     FlightState x0 = cycle_mean_release(model, target, 0, cfg.frequency_hz, steps, 4, &mismatch);
     x0.attitude = Eigen::Quaterniond(Eigen::AngleAxisd(-fc.pitch_perturbation_rad, Vec3::UnitY())) *
                   x0.attitude;
     x0.velocity_m_s += R * (kFlip * Vec3(p.u, p.v, p.w));
     x0.omega_body_rad_s += kFlip * Vec3(p.p, p.q, p.r);
-    s["free_flight_release_mismatch"] = mismatch;
+    s["free_flight_release_mismatch_velocity_m_s"] = mismatch.velocity_m_s;
+    s["free_flight_release_mismatch_rate_rad_s"] = mismatch.rate_rad_s;
+    s["free_flight_release_mismatch_attitude_rad"] = mismatch.attitude_rad;
     const FreeFlightResult fr =
         integrate_free_flight(model, x0, 0, cfg.frequency_hz, fc.cycles, steps, [&](double f) {
           progress(control, 0.1 + 0.9 * f, "free flight");
@@ -382,7 +392,14 @@ RunResult run_flight(const RunConfig &cfg, const RunControl &control) {
       // Z-Y-X (yaw, pitch, roll) Euler angles of the flight-dynamics axes (earth: x forward,
       // y right, z down)
       const Mat3 Rfd = Mat3(kFlip) * Rk * Mat3(kFlip);
-      const Real theta = -std::asin(std::clamp(Rfd(2, 0), -1.0, 1.0));
+      // longitudinal: atan2 of the body axis, unwrapped row to row (no fold at 90 deg);
+      // six degrees of freedom: the Z-Y-X pitch, in [-90, 90] deg
+      Real theta = fc.six_dof ? -std::asin(std::clamp(Rfd(2, 0), -1.0, 1.0))
+                              : std::atan2(-Rfd(2, 0), Rfd(0, 0));
+      if (!fc.six_dof && k > 0) {
+        const Real prev = ts.columns[cth][k - 1] * kDegToRad;
+        theta += 2 * kPi * std::round((prev - theta) / (2 * kPi));
+      }
       ts.columns[cth][k] = theta * kRadToDeg;
       ts.columns[cfx][k] = tr.rates[k].aero_force_N.x();
       ts.columns[cfz][k] = tr.rates[k].aero_force_N.z();

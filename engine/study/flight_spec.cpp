@@ -3,6 +3,7 @@
 #include "core/text.hpp"
 #include "study/spec_reader.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -149,6 +150,14 @@ void read_flight(Reader &rd, RunConfig &cfg) {
       rd.fail(f + "/control_matrix/" + std::to_string(i),
               "the body angle is a state (theta), not a control of B");
 
+  if (cfg.body.pitch_rate_rad_s != 0)
+    rd.fail("/kinematics/body_pitch_rate_rad_s",
+            "flight dynamics start from a non-rotating body (q0 = 0); give a pitch rate as "
+            "/flight/free_flight/perturbation/q_deg_s");
+  if (cfg.angles.phi && cfg.frequency_hz > 0 && !(stroke_peak_to_peak(cfg) > 1e-6))
+    rd.fail("/kinematics/phi", "flight dynamics need a flapping stroke (the stroke angle is "
+                               "constant: no reference velocity, no lift)");
+
   // mass properties
   const Body &b = cfg.insect.body;
   const Real mw = cfg.insect.wing.blades.empty() ? 0 : cfg.insect.wing.mass_kg();
@@ -168,10 +177,16 @@ void read_flight(Reader &rd, RunConfig &cfg) {
     if (rd.has(in + "/yaw"))
       fc.body_inertia_kg_m2(2, 2) = number_in(rd, in + "/yaw", 0, 1e-30, 1e3);
     if (rd.has(in + "/roll_yaw")) {
-      // the product of inertia I_xz of flight-dynamics axes; in the engine's B (z up) it flips
+      // I_xz of flight-dynamics axes; the tensor element is -I_xz there, and +I_xz in the
+      // engine's B (y and z flipped)
       const Real ixz = rd.num(in + "/roll_yaw");
       fc.body_inertia_kg_m2(0, 2) = fc.body_inertia_kg_m2(2, 0) = ixz;
     }
+    const Mat3 &I = fc.body_inertia_kg_m2;
+    if (!(I(0, 0) * I(2, 2) - I(0, 2) * I(0, 2) > 0))
+      rd.fail(in + "/roll_yaw", "I_xx I_zz - I_xz^2 must be positive (" + number_text(I(0, 0)) +
+                                    ", " + number_text(I(2, 2)) + ", " + number_text(I(0, 2)) +
+                                    " kg m^2)");
   }
 
   // free flight
@@ -296,8 +311,9 @@ void read_control(Reader &rd, RunConfig &cfg, const std::filesystem::path &base_
   for (const auto &[name, v] :
        {std::pair<const char *, const std::vector<Real> *>{"advance_ratios", &cc.advance_ratios},
         {"pitch_rates_deg_per_stroke", &cc.pitch_rates_deg_per_stroke}})
-    if (v->size() < 2)
-      rd.fail(sw + "/" + name, "needs at least two values (the slope is a regression)");
+    if (v->size() < 2 ||
+        *std::min_element(v->begin(), v->end()) == *std::max_element(v->begin(), v->end()))
+      rd.fail(sw + "/" + name, "needs at least two different values (the slope is a regression)");
 
   // trajectory to fit: inline arrays or a CSV file (t_s, x_m, theta_rad)
   if (cc.analysis == A::kFit) {

@@ -3,10 +3,12 @@
 #include "queue_fixture.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <map>
 #include <sys/wait.h>
+#include <thread>
 #include <unistd.h>
 
 namespace wbtest {
@@ -15,11 +17,15 @@ namespace {
 constexpr int kJobs = 2000;
 
 // claims until the queue is empty, finishing each job in the same transaction as the next
-// claim; returns the (id, attempt) of every claim
-std::vector<std::pair<std::int64_t, int>> drain(JobQueue &q, const std::string &owner) {
+// claim; returns the (id, attempt) of every claim. `work` is slept per job, as a worker would
+// spend it running the job: it gives the other claimers their turn even on a loaded machine
+std::vector<std::pair<std::int64_t, int>> drain(JobQueue &q, const std::string &owner,
+                                                std::chrono::microseconds work = {}) {
   std::vector<std::pair<std::int64_t, int>> claimed;
   std::optional<Finish> done;
   for (;;) {
+    if (done && work.count() > 0)
+      std::this_thread::sleep_for(work);
     auto fc = q.finish_and_claim(done, owner);
     if (done && !fc.finished)
       throw std::runtime_error("a finish of " + owner + " was refused");
@@ -94,7 +100,7 @@ int drain_in_child(const std::string &db_path, const std::string &owner, int sta
     char go = 0;
     if (::read(start_fd, &go, 1) < 0)
       return 3;
-    const auto claimed = drain(q, owner);
+    const auto claimed = drain(q, owner, std::chrono::microseconds(100));
     std::ofstream out(out_path);
     for (const auto &[id, attempt] : claimed)
       out << id << ' ' << attempt << '\n';
