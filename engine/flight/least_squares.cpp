@@ -274,26 +274,21 @@ Real beta_continued_fraction(Real a, Real b, Real x) {
     d = tiny;
   d = 1 / d;
   Real h = d;
+  // one term of Lentz's recurrence: returns the factor it multiplies h by
+  auto term = [&](Real aa) {
+    d = 1 + aa * d;
+    if (std::abs(d) < tiny)
+      d = tiny;
+    c = 1 + aa / c;
+    if (std::abs(c) < tiny)
+      c = tiny;
+    d = 1 / d;
+    return d * c;
+  };
   for (int m = 1; m <= 10000; ++m) {
     const Real m2 = 2.0 * m;
-    Real aa = m * (b - m) * x / ((qam + m2) * (a + m2));
-    d = 1 + aa * d;
-    if (std::abs(d) < tiny)
-      d = tiny;
-    c = 1 + aa / c;
-    if (std::abs(c) < tiny)
-      c = tiny;
-    d = 1 / d;
-    h *= d * c;
-    aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
-    d = 1 + aa * d;
-    if (std::abs(d) < tiny)
-      d = tiny;
-    c = 1 + aa / c;
-    if (std::abs(c) < tiny)
-      c = tiny;
-    d = 1 / d;
-    const Real del = d * c;
+    h *= term(m * (b - m) * x / ((qam + m2) * (a + m2)));                      // even step
+    const Real del = term(-(a + m) * (qab + m) * x / ((a + m2) * (qap + m2))); // odd step
     h *= del;
     if (std::abs(del - 1) < eps)
       break;

@@ -2,6 +2,7 @@
 // "Flight and control results"): real runs of the flight and control presets on small grids,
 // their catalogs per analysis kind, the figures' data, labels with units, and PNGs of the
 // requested size; hand-edited documents for the unstable cells of a delay map and broken input.
+#include "report/report_support.hpp"
 #include "report/run_plots.hpp"
 
 #include "render/png.hpp"
@@ -16,6 +17,10 @@
 
 namespace wb::report::flight_plots_test {
 namespace {
+
+using test_support::ends_with;
+using test_support::error_pointer;
+using test_support::small_plot;
 
 // the result document of a small run, computed once per spec
 const Json &run_doc(const Json &spec) {
@@ -92,27 +97,6 @@ std::vector<std::string> names_of(const Json &doc) {
   return out;
 }
 
-PlotOptions tiny() {
-  PlotOptions o;
-  o.width_px = 400;
-  o.height_px = 260;
-  return o;
-}
-
-template <class F> std::string pointer_of(F &&f) {
-  try {
-    f();
-  } catch (const SimError &e) {
-    EXPECT_EQ(e.kind(), ErrorKind::kInvalidInput) << e.what();
-    return e.problems().empty() ? "(no problem)" : e.problems().front().pointer;
-  }
-  return "(no exception)";
-}
-
-bool has_suffix(const std::string &s, const std::string &end) {
-  return s.size() >= end.size() && s.compare(s.size() - end.size(), end.size(), end) == 0;
-}
-
 const render::Line *line_labelled(const render::Figure &f, const std::string &start) {
   for (const auto &ln : f.lines)
     if (ln.label.rfind(start, 0) == 0)
@@ -126,7 +110,7 @@ void expect_pngs(const Json &doc) {
     SCOPED_TRACE(p.name);
     EXPECT_FALSE(p.title.empty());
     EXPECT_NE(p.title.find("seed 00"), std::string::npos) << p.title; // cites the seed
-    const render::DecodedPng d = render::decode_png(png(run_figure(doc, p.name, tiny())));
+    const render::DecodedPng d = render::decode_png(png(run_figure(doc, p.name, small_plot())));
     EXPECT_EQ(d.width, 400);
     EXPECT_EQ(d.height, 260);
   }
@@ -156,26 +140,28 @@ TEST(FlightPlots, EveryPlotRendersAPngOfTheRequestedSize) {
 TEST(FlightPlots, QuasiSteadyPlotsAreNotOfferedOrDrawn) {
   ASSERT_TRUE(free_flight()["time_series"]["columns"].contains("theta_deg"));
   for (const Json *doc : {&free_flight(), &delayed(), &trim_only()}) {
-    EXPECT_EQ(pointer_of([&] { run_figure(*doc, "kinematics", tiny()); }), "/name");
-    EXPECT_EQ(pointer_of([&] { run_figure(*doc, "stroke", tiny()); }), "/name");
+    EXPECT_EQ(error_pointer([&] { run_figure(*doc, "kinematics", small_plot()); }), "/name");
+    EXPECT_EQ(error_pointer([&] { run_figure(*doc, "stroke", small_plot()); }), "/name");
   }
   // a plot of another analysis kind
-  EXPECT_EQ(pointer_of([&] { run_figure(free_flight(), "response_position", tiny()); }), "/name");
-  EXPECT_EQ(pointer_of([&] { run_figure(linear(), "nonsense", tiny()); }), "/name");
+  EXPECT_EQ(error_pointer([&] { run_figure(free_flight(), "response_position", small_plot()); }),
+            "/name");
+  EXPECT_EQ(error_pointer([&] { run_figure(linear(), "nonsense", small_plot()); }), "/name");
   // a plot whose data the result lacks names the member
-  EXPECT_EQ(pointer_of([&] { run_figure(trim_only(), "eigenvalues", tiny()); }),
+  EXPECT_EQ(error_pointer([&] { run_figure(trim_only(), "eigenvalues", small_plot()); }),
             "/analysis/stability/longitudinal/modes");
-  EXPECT_EQ(pointer_of([&] { run_figure(linear(), "delay_map", tiny()); }), "/analysis/delay_map");
-  EXPECT_EQ(pointer_of([&] { run_figure(delay_map(), "stability_map", tiny()); }),
+  EXPECT_EQ(error_pointer([&] { run_figure(linear(), "delay_map", small_plot()); }),
+            "/analysis/delay_map");
+  EXPECT_EQ(error_pointer([&] { run_figure(delay_map(), "stability_map", small_plot()); }),
             "/analysis/stability_map");
-  EXPECT_EQ(pointer_of([&] { run_figure(linear(), "pole_loci", tiny()); }),
+  EXPECT_EQ(error_pointer([&] { run_figure(linear(), "pole_loci", small_plot()); }),
             "/analysis/stability/longitudinal/pole_loci");
-  EXPECT_EQ(pointer_of([&] { run_figure(linear(), "passive_advance", tiny()); }),
+  EXPECT_EQ(error_pointer([&] { run_figure(linear(), "passive_advance", small_plot()); }),
             "/tables/passive_advance_ratio");
 }
 
 TEST(FlightPlots, StabilityEigenvaluesShowBothPlanes) {
-  const render::Figure f = run_figure(stability(), "eigenvalues", tiny());
+  const render::Figure f = run_figure(stability(), "eigenvalues", small_plot());
   EXPECT_NE(f.title.find("seed 001 Fig. 3"), std::string::npos) << f.title;
   EXPECT_EQ(f.x.label, "Re(\xCE\xBB) (1/s)");
   EXPECT_EQ(f.y.label, "Im(\xCE\xBB) (1/s)");
@@ -204,7 +190,7 @@ TEST(FlightPlots, StabilityEigenvaluesShowBothPlanes) {
 }
 
 TEST(FlightPlots, PoleLociAreNineBranchedLociFromTheNominalPoles) {
-  const render::Figure f = run_figure(stability(), "pole_loci", tiny());
+  const render::Figure f = run_figure(stability(), "pole_loci", small_plot());
   EXPECT_NE(f.title.find("seed 001 Fig. 3"), std::string::npos) << f.title;
   const Json &loci = stability()["analysis"]["stability"]["longitudinal"]["pole_loci"];
   ASSERT_EQ(loci.size(), 9u);
@@ -245,7 +231,7 @@ TEST(FlightPlots, PoleLociAreNineBranchedLociFromTheNominalPoles) {
 }
 
 TEST(FlightPlots, ControlEigenvaluesAreClosedAndOpenLoopOfTable4) {
-  const render::Figure f = run_figure(linear(), "eigenvalues", tiny());
+  const render::Figure f = run_figure(linear(), "eigenvalues", small_plot());
   EXPECT_NE(f.title.find("seed 003"), std::string::npos);
   const render::Line *closed = line_labelled(f, "closed loop");
   const render::Line *open = line_labelled(f, "open loop");
@@ -271,7 +257,7 @@ TEST(FlightPlots, ControlEigenvaluesAreClosedAndOpenLoopOfTable4) {
 }
 
 TEST(FlightPlots, StabilityMapIsADivergingFieldWithItsZeroContour) {
-  const render::Figure f = run_figure(linear(), "stability_map", tiny());
+  const render::Figure f = run_figure(linear(), "stability_map", small_plot());
   EXPECT_NE(f.title.find("seed 003 Fig. 12"), std::string::npos) << f.title;
   ASSERT_TRUE(f.field);
   EXPECT_EQ(f.field->nx, 11);
@@ -297,15 +283,15 @@ TEST(FlightPlots, StabilityMapIsADivergingFieldWithItsZeroContour) {
 }
 
 TEST(FlightPlots, DelayMapMasksUnstableCells) {
-  const render::Figure f = run_figure(delay_map(), "delay_map", tiny());
+  const render::Figure f = run_figure(delay_map(), "delay_map", small_plot());
   EXPECT_NE(f.title.find("seed 003"), std::string::npos);
   EXPECT_NE(f.title.find("Fig. 14"), std::string::npos);
   ASSERT_TRUE(f.field);
   EXPECT_EQ(f.field->nx, 5);
   EXPECT_EQ(f.field->ny, 5);
   EXPECT_EQ(f.field->colorbar_label, "RMS pitch error (deg)");
-  EXPECT_TRUE(has_suffix(f.x.label, "(wingbeats)")) << f.x.label;
-  EXPECT_TRUE(has_suffix(f.y.label, "(wingbeats)")) << f.y.label;
+  EXPECT_TRUE(ends_with(f.x.label, "(wingbeats)")) << f.x.label;
+  EXPECT_TRUE(ends_with(f.y.label, "(wingbeats)")) << f.y.label;
   // x is tau_theta (the grid's rows): value(i, j) = rms[i][j]
   const Json &rms = delay_map()["analysis"]["delay_map"]["rms_pitch_error_deg"];
   EXPECT_DOUBLE_EQ(f.field->values[2 * 5 + 4], rms[4][2].get<double>());
@@ -317,7 +303,7 @@ TEST(FlightPlots, DelayMapMasksUnstableCells) {
   doc["analysis"]["delay_map"]["unstable"][4][4] = 1;
   doc["analysis"]["delay_map"]["unstable"][4][3] = 1;
   doc["analysis"]["delay_map"]["rms_pitch_error_deg"][4][4] = 1e6;
-  const render::Figure u = run_figure(doc, "delay_map", tiny());
+  const render::Figure u = run_figure(doc, "delay_map", small_plot());
   ASSERT_EQ(u.field->mask.size(), 25u);
   EXPECT_EQ(u.field->mask[4 * 5 + 4], 1);
   EXPECT_EQ(u.field->mask[3 * 5 + 4], 1);
@@ -331,7 +317,7 @@ TEST(FlightPlots, DelayMapMasksUnstableCells) {
 
 TEST(FlightPlots, ResponsesOverWingbeats) {
   {
-    const render::Figure f = run_figure(free_flight(), "response", tiny());
+    const render::Figure f = run_figure(free_flight(), "response", small_plot());
     EXPECT_NE(f.title.find("seed 001 Fig. 8"), std::string::npos);
     EXPECT_EQ(f.x.label, "time (wingbeats)");
     EXPECT_EQ(f.y.label, "velocity (m/s)");
@@ -339,12 +325,12 @@ TEST(FlightPlots, ResponsesOverWingbeats) {
     ASSERT_TRUE(f.x.min && f.x.max);
     EXPECT_NEAR(*f.x.min, 0, 1e-9);
     EXPECT_NEAR(*f.x.max, 3, 1e-6);
-    EXPECT_EQ(run_figure(free_flight(), "response_attitude", tiny()).y.label, "angle (deg)");
-    EXPECT_EQ(run_figure(free_flight(), "response_rates", tiny()).y.label,
+    EXPECT_EQ(run_figure(free_flight(), "response_attitude", small_plot()).y.label, "angle (deg)");
+    EXPECT_EQ(run_figure(free_flight(), "response_rates", small_plot()).y.label,
               "angular velocity (deg/s)");
   }
   {
-    const render::Figure f = run_figure(delayed(), "response", tiny());
+    const render::Figure f = run_figure(delayed(), "response", small_plot());
     EXPECT_EQ(f.y.label, "pitch error (deg)");
     ASSERT_EQ(f.lines.size(), 1u);
     // starts at the 20 deg disturbance, over the 10 simulated wingbeats
@@ -353,7 +339,7 @@ TEST(FlightPlots, ResponsesOverWingbeats) {
     EXPECT_NE(f.footnote.find("tau_theta 1"), std::string::npos) << f.footnote;
   }
   {
-    const render::Figure f = run_figure(fit(), "response", tiny());
+    const render::Figure f = run_figure(fit(), "response", small_plot());
     EXPECT_NE(f.title.find("seed 003 Fig. 11"), std::string::npos);
     ASSERT_EQ(f.lines.size(), 2u);
     EXPECT_FALSE(f.lines[0].draw_line); // measured: markers
@@ -362,12 +348,12 @@ TEST(FlightPlots, ResponsesOverWingbeats) {
     // the fit follows the data it was made from
     for (std::size_t i = 0; i < f.lines[0].y.size(); ++i)
       EXPECT_NEAR(f.lines[0].y[i], f.lines[1].y[i], 0.5) << i;
-    EXPECT_EQ(run_figure(fit(), "response_position", tiny()).y.label.back(), ')');
+    EXPECT_EQ(run_figure(fit(), "response_position", small_plot()).y.label.back(), ')');
   }
 }
 
 TEST(FlightPlots, ResponseOptions) {
-  PlotOptions o = tiny();
+  PlotOptions o = small_plot();
   o.quantities = {"q_deg_s"};
   const render::Figure f = run_figure(free_flight(), "response", o);
   EXPECT_EQ(f.title, "Time series");
@@ -375,18 +361,18 @@ TEST(FlightPlots, ResponseOptions) {
   ASSERT_EQ(f.lines.size(), 1u);
   EXPECT_EQ(f.lines[0].label, "pitch rate q (nose up +)");
   o.quantities = {"u_m_s", "theta_deg"};
-  EXPECT_EQ(pointer_of([&] { run_figure(free_flight(), "response", o); }), "/quantities/1");
+  EXPECT_EQ(error_pointer([&] { run_figure(free_flight(), "response", o); }), "/quantities/1");
   o.quantities = {"no_such_column"};
-  EXPECT_EQ(pointer_of([&] { run_figure(free_flight(), "response", o); }), "/quantities/0");
-  o = tiny();
+  EXPECT_EQ(error_pointer([&] { run_figure(free_flight(), "response", o); }), "/quantities/0");
+  o = small_plot();
   o.cycles = 2;
-  EXPECT_EQ(pointer_of([&] { run_figure(free_flight(), "response", o); }), "/cycles");
-  EXPECT_EQ(pointer_of([&] { run_figure(linear(), "stability_map", o); }), "/cycles");
-  o = tiny();
+  EXPECT_EQ(error_pointer([&] { run_figure(free_flight(), "response", o); }), "/cycles");
+  EXPECT_EQ(error_pointer([&] { run_figure(linear(), "stability_map", o); }), "/cycles");
+  o = small_plot();
   o.quantities = {"t_s"};
   for (const char *name : {"eigenvalues", "stability_map"})
-    EXPECT_EQ(pointer_of([&] { run_figure(linear(), name, o); }), "/quantities") << name;
-  EXPECT_EQ(pointer_of([&] { run_figure(passive(), "passive_advance", o); }), "/quantities");
+    EXPECT_EQ(error_pointer([&] { run_figure(linear(), name, o); }), "/quantities") << name;
+  EXPECT_EQ(error_pointer([&] { run_figure(passive(), "passive_advance", o); }), "/quantities");
 }
 
 TEST(FlightPlots, PassiveSweepsInSeed003PlusUnits) {
@@ -401,7 +387,7 @@ TEST(FlightPlots, PassiveSweepsInSeed003PlusUnits) {
       {"passive_psi_add", "passive_psi_add", "psi_add_deg", "Fig. 10A"}};
   for (const auto &c : cases) {
     SCOPED_TRACE(c.plot);
-    const render::Figure f = run_figure(doc, c.plot, tiny());
+    const render::Figure f = run_figure(doc, c.plot, small_plot());
     EXPECT_NE(f.title.find(c.fig), std::string::npos) << f.title;
     EXPECT_NE(f.y.label.find("non-dimensional"), std::string::npos) << f.y.label;
     EXPECT_EQ(f.x.label.back(), ')') << f.x.label;
@@ -420,7 +406,7 @@ TEST(FlightPlots, PassiveSweepsInSeed003PlusUnits) {
   }
   // seed 003: backward flight (J < 0) pitches the moth down less than forward: the moment rises
   // with J (K_xdot_theta), the horizontal force falls (the flapping counter-force X_xdot)
-  const render::Figure a = run_figure(doc, "passive_advance", tiny());
+  const render::Figure a = run_figure(doc, "passive_advance", small_plot());
   EXPECT_LT(a.lines[0].y.back(), a.lines[0].y.front());
   EXPECT_GT(a.lines[1].y.back(), a.lines[1].y.front());
 }
@@ -443,23 +429,23 @@ TEST(FlightPlots, HandMadeDocumentsWithoutPartsDoNotBreakTheCatalog) {
   // broken grids and modes are named
   Json bad_grid = linear();
   bad_grid["analysis"]["stability_map"]["max_real_per_s"][2] = Json::array({1, 2});
-  EXPECT_EQ(pointer_of([&] { run_figure(bad_grid, "stability_map", tiny()); }),
+  EXPECT_EQ(error_pointer([&] { run_figure(bad_grid, "stability_map", small_plot()); }),
             "/analysis/stability_map/max_real_per_s/2");
   Json bad_axis = linear();
   bad_axis["analysis"]["stability_map"]["K_theta_plus"][3] = -1;
-  EXPECT_EQ(pointer_of([&] { run_figure(bad_axis, "stability_map", tiny()); }),
+  EXPECT_EQ(error_pointer([&] { run_figure(bad_axis, "stability_map", small_plot()); }),
             "/analysis/stability_map/K_theta_plus/3");
   // null cells (non-finite) are left blank, the rest still draws
   Json nulls = linear();
   nulls["analysis"]["stability_map"]["max_real_per_s"][0][0] = nullptr;
-  const render::Figure f = run_figure(nulls, "stability_map", tiny());
+  const render::Figure f = run_figure(nulls, "stability_map", small_plot());
   EXPECT_TRUE(std::isnan(f.field->values[0]));
   EXPECT_EQ(render::decode_png(png(f)).height, 260);
   // modes without eigenvalues are skipped
   Json no_ev = linear();
   for (auto &m : no_ev["analysis"]["open_loop_modes"])
     m.erase("eigenvalue_per_s");
-  const render::Figure e = run_figure(no_ev, "eigenvalues", tiny());
+  const render::Figure e = run_figure(no_ev, "eigenvalues", small_plot());
   EXPECT_EQ(line_labelled(e, "open loop"), nullptr);
 }
 

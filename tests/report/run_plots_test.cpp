@@ -1,5 +1,6 @@
 // Result documents and sweep tables as figures (report/run_plots.hpp): a real quasi-steady run
 // of the blowfly preset on a small grid, and hand-made sweep tables shaped as in docs/API.md.
+#include "report/report_support.hpp"
 #include "report/run_plots.hpp"
 
 #include "render/png.hpp"
@@ -13,11 +14,11 @@
 namespace wb::report {
 namespace {
 
-const std::string kMicro = "\xC2\xB5";
+using test_support::ends_with;
+using test_support::error_pointer;
+using test_support::small_plot;
 
-bool ends_with(const std::string &s, const std::string &end) {
-  return s.size() >= end.size() && s.compare(s.size() - end.size(), end.size(), end) == 0;
-}
+const std::string kMicro = "\xC2\xB5";
 
 // the result document of one small run, computed once
 const Json &blowfly() {
@@ -33,24 +34,6 @@ const Json &blowfly() {
 }
 
 std::size_t rows() { return blowfly()["time_series"]["rows"].get<std::size_t>(); }
-
-PlotOptions small() {
-  PlotOptions o;
-  o.width_px = 400;
-  o.height_px = 260;
-  return o;
-}
-
-// the pointer of the first problem of the SimError(kInvalidInput) that f throws
-template <class F> std::string error_pointer(F &&f) {
-  try {
-    f();
-  } catch (const SimError &e) {
-    EXPECT_EQ(e.kind(), ErrorKind::kInvalidInput) << e.what();
-    return e.problems().empty() ? "(no problem)" : e.problems().front().pointer;
-  }
-  return "(no exception)";
-}
 
 // a result document with only some time-series columns
 Json with_columns(std::initializer_list<const char *> keep) {
@@ -173,7 +156,7 @@ TEST(TimeSeriesColumns, NamesWithUnits) {
 }
 
 TEST(RunFigure, KinematicsInDegrees) {
-  const render::Figure f = run_figure(blowfly(), "kinematics", small());
+  const render::Figure f = run_figure(blowfly(), "kinematics", small_plot());
   EXPECT_EQ(f.title, "Wing kinematics");
   EXPECT_TRUE(ends_with(f.y.label, "(deg)")) << f.y.label;
   EXPECT_EQ(f.x.label, "time (t/T)");
@@ -190,7 +173,7 @@ TEST(RunFigure, KinematicsInDegrees) {
 }
 
 TEST(RunFigure, ForcesInMillinewtonsOrMicronewtons) {
-  const render::Figure f = run_figure(blowfly(), "forces", small());
+  const render::Figure f = run_figure(blowfly(), "forces", small_plot());
   EXPECT_EQ(f.title, "Aerodynamic forces");
   EXPECT_TRUE(ends_with(f.y.label, "(mN)") || ends_with(f.y.label, "(" + kMicro + "N)"))
       << f.y.label;
@@ -212,7 +195,7 @@ TEST(RunFigure, ForcesInMillinewtonsOrMicronewtons) {
 }
 
 TEST(RunFigure, PowerShadesNegativeTotalPower) {
-  const render::Figure f = run_figure(blowfly(), "power", small());
+  const render::Figure f = run_figure(blowfly(), "power", small_plot());
   EXPECT_EQ(f.title, "Power");
   ASSERT_EQ(f.lines.size(), 3u);
   EXPECT_NE(f.y.label.find("W)"), std::string::npos) << f.y.label;
@@ -223,7 +206,7 @@ TEST(RunFigure, PowerShadesNegativeTotalPower) {
 
 TEST(RunFigure, DownstrokeIsAboutHalfOfEveryCycle) {
   for (const char *name : {"kinematics", "forces", "power"}) {
-    const render::Figure f = run_figure(blowfly(), name, small());
+    const render::Figure f = run_figure(blowfly(), name, small_plot());
     ASSERT_FALSE(f.bands.empty()) << name;
     EXPECT_EQ(f.band_label, "downstroke");
     EXPECT_NEAR(band_length(f), 0.5, 0.05) << name;
@@ -234,7 +217,7 @@ TEST(RunFigure, DownstrokeIsAboutHalfOfEveryCycle) {
     }
   }
   // the stroke angle rises inside the bands
-  const render::Figure k = run_figure(blowfly(), "kinematics", small());
+  const render::Figure k = run_figure(blowfly(), "kinematics", small_plot());
   const auto &phi = k.lines[0];
   for (std::size_t i = 0; i + 1 < rows(); ++i) {
     const double mid = 0.5 * (phi.x[i] + phi.x[i + 1]);
@@ -246,7 +229,7 @@ TEST(RunFigure, DownstrokeIsAboutHalfOfEveryCycle) {
 }
 
 TEST(RunFigure, CyclesRepeatTheStoredCycle) {
-  PlotOptions o = small();
+  PlotOptions o = small_plot();
   o.cycles = 3;
   const render::Figure f = run_figure(blowfly(), "forces", o);
   ASSERT_TRUE(f.x.min && f.x.max);
@@ -256,13 +239,13 @@ TEST(RunFigure, CyclesRepeatTheStoredCycle) {
     EXPECT_EQ(ln.x.size(), 3 * rows() + 1);
     EXPECT_DOUBLE_EQ(ln.x.back(), 3);
   }
-  const render::Figure one = run_figure(blowfly(), "forces", small());
+  const render::Figure one = run_figure(blowfly(), "forces", small_plot());
   EXPECT_NEAR(band_length(f), 3 * band_length(one), 1e-9);
   EXPECT_EQ(f.bands.size(), 3 * one.bands.size());
 }
 
 TEST(RunFigure, QuantitiesOverrideTheDefaults) {
-  PlotOptions o = small();
+  PlotOptions o = small_plot();
   o.quantities = {"force_x_N", "right_force_x_N"};
   const render::Figure f = run_figure(blowfly(), "forces", o);
   ASSERT_EQ(f.lines.size(), 2u);
@@ -282,7 +265,7 @@ TEST(RunFigure, QuantitiesOverrideTheDefaults) {
 }
 
 TEST(RunFigure, MixedUnitsAreRejectedAtTheSecondQuantity) {
-  PlotOptions o = small();
+  PlotOptions o = small_plot();
   o.quantities = {"force_z_N", "phi_deg"};
   EXPECT_EQ(error_pointer([&] { run_figure(blowfly(), "forces", o); }), "/quantities/1");
   o.quantities = {"force_z_N", "force_x_N", "aero_power_W"};
@@ -290,45 +273,45 @@ TEST(RunFigure, MixedUnitsAreRejectedAtTheSecondQuantity) {
 }
 
 TEST(RunFigure, UnknownQuantityAndName) {
-  PlotOptions o = small();
+  PlotOptions o = small_plot();
   o.quantities = {"force_q_N"};
   EXPECT_EQ(error_pointer([&] { run_figure(blowfly(), "forces", o); }), "/quantities/0");
-  EXPECT_EQ(error_pointer([&] { run_figure(blowfly(), "vorticity", small()); }), "/name");
-  EXPECT_EQ(error_pointer([&] { run_figure(blowfly(), "", small()); }), "/name");
-  EXPECT_EQ(error_pointer([&] { run_figure(blowfly(), "Forces", small()); }), "/name");
+  EXPECT_EQ(error_pointer([&] { run_figure(blowfly(), "vorticity", small_plot()); }), "/name");
+  EXPECT_EQ(error_pointer([&] { run_figure(blowfly(), "", small_plot()); }), "/name");
+  EXPECT_EQ(error_pointer([&] { run_figure(blowfly(), "Forces", small_plot()); }), "/name");
 }
 
 TEST(RunFigure, MissingPartsOfTheDocumentAreNamed) {
   Json no_series = blowfly();
   no_series.erase("time_series");
-  EXPECT_EQ(error_pointer([&] { run_figure(no_series, "forces", small()); }), "/time_series");
-  EXPECT_EQ(error_pointer([&] { run_figure(with_columns({"force_z_N"}), "forces", small()); }),
+  EXPECT_EQ(error_pointer([&] { run_figure(no_series, "forces", small_plot()); }), "/time_series");
+  EXPECT_EQ(error_pointer([&] { run_figure(with_columns({"force_z_N"}), "forces", small_plot()); }),
             "/time_series/columns/t_s");
   Json no_f = blowfly();
   no_f["spec"]["kinematics"].erase("frequency_hz");
-  EXPECT_EQ(error_pointer([&] { run_figure(no_f, "kinematics", small()); }),
+  EXPECT_EQ(error_pointer([&] { run_figure(no_f, "kinematics", small_plot()); }),
             "/spec/kinematics/frequency_hz");
   EXPECT_EQ(error_pointer([&] {
-              run_figure(with_columns({"t_s", "phi_deg", "eta_deg"}), "stroke", small());
+              run_figure(with_columns({"t_s", "phi_deg", "eta_deg"}), "stroke", small_plot());
             }),
             "/time_series/columns/theta_deg");
   Json no_length = blowfly();
   no_length["spec"]["insect"]["wing"].erase("length_m");
-  EXPECT_EQ(error_pointer([&] { run_figure(no_length, "stroke", small()); }),
+  EXPECT_EQ(error_pointer([&] { run_figure(no_length, "stroke", small_plot()); }),
             "/spec/insect/wing/length_m");
 }
 
 TEST(RunFigure, OptionsAreCheckedFirst) {
-  PlotOptions o = small();
+  PlotOptions o = small_plot();
   o.cycles = 0;
   EXPECT_EQ(error_pointer([&] { run_figure(blowfly(), "forces", o); }), "/cycles");
-  o = small();
+  o = small_plot();
   o.width_px = 100;
   EXPECT_EQ(error_pointer([&] { run_figure(blowfly(), "nonsense", o); }), "/width");
 }
 
 TEST(RunFigure, StrokeDiagramInMillimetres) {
-  const render::Figure f = run_figure(blowfly(), "stroke", small());
+  const render::Figure f = run_figure(blowfly(), "stroke", small_plot());
   EXPECT_TRUE(f.equal_aspect);
   EXPECT_TRUE(ends_with(f.x.label, "(mm)")) << f.x.label;
   ASSERT_EQ(f.lines.size(), 1u);
@@ -348,7 +331,7 @@ TEST(RunFigure, StrokeDiagramInMillimetres) {
 }
 
 TEST(RunFigure, FootnoteNamesTheRun) {
-  PlotOptions o = small();
+  PlotOptions o = small_plot();
   o.footnote = "run 12";
   const render::Figure f = run_figure(blowfly(), "power", o);
   EXPECT_EQ(f.footnote.rfind("run 12 \xC2\xB7 blowfly-lehmann \xC2\xB7 spec ", 0), 0u)
@@ -360,7 +343,7 @@ TEST(RunFigure, FootnoteNamesTheRun) {
 
 TEST(RunFigure, RendersToAPngOfTheRequestedSize) {
   for (const auto &p : run_plot_catalog(blowfly())) {
-    const std::string bytes = png(run_figure(blowfly(), p.name, small()));
+    const std::string bytes = png(run_figure(blowfly(), p.name, small_plot()));
     const render::DecodedPng d = render::decode_png(bytes);
     EXPECT_EQ(d.width, 400) << p.name;
     EXPECT_EQ(d.height, 260) << p.name;
