@@ -6,6 +6,14 @@ target_sources(wb_bench PRIVATE bench_control.cpp) # seed 003 pitch control (doc
 target_sources(wb_bench PRIVATE bench_flight.cpp) # trim, derivatives, free flight (docs/FLIGHT.md)
 target_link_libraries(wb_bench PRIVATE wb_study benchmark::benchmark wb_warnings)
 
+# wb_bench_cfd: the Navier-Stokes step per cell (engine/cfd, docs/PERFORMANCE.md "CFD")
+add_executable(wb_bench_cfd bench_cfd.cpp)
+target_link_libraries(wb_bench_cfd PRIVATE wb_cfd benchmark::benchmark wb_warnings)
+# wb_cfd_cylinder: the wingbeat half of the Re = 100 cylinder against OpenFOAM
+# (bench/cfd_cylinder/compare.sh)
+add_executable(wb_cfd_cylinder cfd_cylinder/wingbeat_cylinder.cpp)
+target_link_libraries(wb_cfd_cylinder PRIVATE wb_cfd wb_warnings)
+
 # wb_load: HTTP load test of wingbeat-server (bench/load.sh)
 find_path(WB_BENCH_HTTPLIB_INCLUDE httplib.h REQUIRED)
 find_library(WB_BENCH_HTTPLIB_LIBRARY cpp-httplib REQUIRED)

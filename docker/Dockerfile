@@ -4,7 +4,7 @@ FROM debian:12 AS build
 RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends \
       build-essential cmake pkg-config git libeigen3-dev nlohmann-json3-dev libvalijson-dev \
       libsqlite3-dev libcpp-httplib-dev libssl-dev libgtest-dev libgmock-dev libbenchmark-dev \
-      libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core \
+      libfftw3-dev libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core \
     && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
@@ -13,7 +13,7 @@ RUN cmake --preset release -DWB_BUILD_TESTS=OFF -DWB_BUILD_BENCH=OFF \
 
 FROM debian:12-slim
 RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends \
-      libsqlite3-0 libcpp-httplib0.11 libssl3 curl libosmesa6 libpng16-16 libfreetype6 \
+      libsqlite3-0 libcpp-httplib0.11 libssl3 curl libfftw3-double3 libgomp1 libosmesa6 libpng16-16 libfreetype6 \
       fonts-dejavu-core \
     && rm -rf /var/lib/apt/lists/* && useradd --system --home /data wingbeat
 COPY --from=build /src/build/release/server/wingbeat-server /opt/wingbeat/server/wingbeat-server

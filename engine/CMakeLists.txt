@@ -13,6 +13,7 @@ function(wb_layer name)
   target_link_libraries(wb_${name} PRIVATE wb_warnings)
 endfunction()
 
+find_package(PkgConfig REQUIRED)
 wb_layer(core)
 target_link_libraries(wb_core PUBLIC Eigen3::Eigen)
 wb_layer(model)
@@ -21,9 +22,17 @@ wb_layer(kinematics)
 target_link_libraries(wb_kinematics PUBLIC wb_model)
 wb_layer(aero)
 target_link_libraries(wb_aero PUBLIC wb_kinematics)
+# incompressible Navier-Stokes on Cartesian grids (2D and 3D), immersed bodies: FFTW for the
+# pressure Poisson solve, OpenMP threads for the stencils
+find_package(OpenMP REQUIRED)
+pkg_check_modules(WB_FFTW REQUIRED IMPORTED_TARGET fftw3)
+find_library(WB_FFTW_OMP fftw3_omp REQUIRED)
+wb_layer(cfd)
+target_link_libraries(wb_cfd PUBLIC wb_aero OpenMP::OpenMP_CXX PRIVATE ${WB_FFTW_OMP}
+  PkgConfig::WB_FFTW)
 # structures (hinge, beams, cantilever analysis) and their coupling to the aerodynamics
 wb_layer(structure)
-target_link_libraries(wb_structure PUBLIC wb_aero)
+target_link_libraries(wb_structure PUBLIC wb_cfd)
 wb_layer(fsi)
 target_link_libraries(wb_fsi PUBLIC wb_structure)
 # rigid-body flight dynamics, trim, stability derivatives, closed-loop control and fitting
@@ -41,7 +50,6 @@ target_compile_definitions(wb_study PRIVATE WB_SCHEMA_DIR="${WB_SOURCE_DIR}/sche
   WB_VERSION="${PROJECT_VERSION}")
 
 # off-screen plots: OSMesa (software OpenGL), FreeType text, libpng output (engine/render)
-find_package(PkgConfig REQUIRED)
 pkg_check_modules(WB_GFX REQUIRED IMPORTED_TARGET osmesa freetype2 libpng)
 wb_layer(render)
 target_link_libraries(wb_render PUBLIC wb_core PRIVATE PkgConfig::WB_GFX)

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Fails when an engine layer includes a header of a layer to its right (DESIGN.md):
-# core <- model <- kinematics <- aero <- structure <- fsi <- flight <- energetics <- study <- render <- report
+# core <- model <- kinematics <- aero <- cfd <- structure <- fsi <- flight <- energetics <- study <- render <- report
 # <- cli
 # (render uses core only: it draws plain data; report turns result documents into figures)
 set -euo pipefail
 cd "$(dirname "$0")/../engine"
-order=(core model kinematics aero structure fsi flight energetics study render report cli)
+order=(core model kinematics aero cfd structure fsi flight energetics study render report cli)
 rank() { local i; for i in "${!order[@]}"; do [ "${order[$i]}" = "$1" ] && echo "$i" && return; done; echo -1; }
 bad=0
 for layer in "${order[@]}"; do
@@ -21,12 +21,12 @@ for layer in "${order[@]}"; do
   done < <(grep -HE '#include "[a-z_]+/' "$layer"/*.hpp "$layer"/*.cpp 2>/dev/null || true)
 done
 # render draws plain data: it includes core/ and itself only
-if grep -HE '#include "(model|kinematics|aero|structure|fsi|flight|energetics|study)/' render/* 2>/dev/null; then
+if grep -HE '#include "(model|kinematics|aero|cfd|structure|fsi|flight|energetics|study)/' render/* 2>/dev/null; then
   echo "layer violation: render/ includes a physics or study layer (it draws plain data)"
   bad=1
 fi
 # nothing in engine/ below study includes JSON or HTTP code
-if grep -lE '#include <(nlohmann|httplib|sqlite3)' core/* model/* kinematics/* aero/* structure/* fsi/* flight/* energetics/* render/* 2>/dev/null; then
+if grep -lE '#include <(nlohmann|httplib|sqlite3)' core/* model/* kinematics/* aero/* cfd/* structure/* fsi/* flight/* energetics/* render/* 2>/dev/null; then
   echo "layer violation: JSON/HTTP/SQLite included below study/"
   bad=1
 fi
@@ -46,7 +46,7 @@ for layer in "${sorder[@]}"; do
       bad=1
     fi
     case "$inc" in
-      core|model|kinematics|aero|structure|fsi|flight|energetics|render|cli)
+      core|model|kinematics|aero|cfd|structure|fsi|flight|energetics|render|cli)
         if [ "$inc" != core ] || ! grep -q 'core/error.hpp' <<<"$line"; then
           echo "layer violation: server/$file includes engine/$inc/ (the server uses study/ and report/ only)"
           bad=1

@@ -10,6 +10,7 @@ packages=(
   libsqlite3-dev sqlite3 libcpp-httplib-dev libssl-dev curl
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format
+  libfftw3-dev
   libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core
   chromium
 )

@@ -39,6 +39,7 @@ struct Options {
   int max_retries = 3;
   int max_sweep = 2000;
   double max_work = 2e8;
+  double max_cfd_memory_mb = 2048;
   double time_limit_s = 600, max_time_limit_s = 3600;
   std::size_t max_body = 1 << 20;
   double lease_s = 30, heartbeat_s = 1, drain_s = 10;
@@ -63,7 +64,10 @@ struct Options {
          "                         (WINGBEAT_TOKEN_FILE; or WINGBEAT_TOKEN holds the token)\n"
          "  --max-queued N         waiting runs before 429 (WINGBEAT_MAX_QUEUED, 10000)\n"
          "  --max-sweep N          members per sweep (WINGBEAT_MAX_SWEEP, 2000)\n"
-         "  --max-work N           blade-element evaluations per run (WINGBEAT_MAX_WORK, 2e8)\n"
+         "  --max-work N           blade-element evaluations per run (WINGBEAT_MAX_WORK, 2e8;\n"
+         "                         a CFD run counts one per 20 cell steps)\n"
+         "  --max-cfd-memory-mb N  memory of a CFD run's solver and fields\n"
+         "                         (WINGBEAT_MAX_CFD_MEMORY_MB, 2048)\n"
          "  --max-body BYTES       request body limit (WINGBEAT_MAX_BODY, 1048576)\n"
          "  --time-limit S         default per-run time limit (WINGBEAT_TIME_LIMIT, 600)\n"
          "  --max-time-limit S     largest time limit a request may ask (WINGBEAT_MAX_TIME_LIMIT, "
@@ -117,6 +121,8 @@ Options parse(int argc, char **argv) {
       {"--max-sweep", "WINGBEAT_MAX_SWEEP",
        [&](auto v) { o.max_sweep = int(to_number("--max-sweep", v)); }},
       {"--max-work", "WINGBEAT_MAX_WORK", [&](auto v) { o.max_work = to_number("--max-work", v); }},
+      {"--max-cfd-memory-mb", "WINGBEAT_MAX_CFD_MEMORY_MB",
+       [&](auto v) { o.max_cfd_memory_mb = to_number("--max-cfd-memory-mb", v); }},
       {"--max-body", "WINGBEAT_MAX_BODY",
        [&](auto v) { o.max_body = std::size_t(to_number("--max-body", v)); }},
       {"--time-limit", "WINGBEAT_TIME_LIMIT",
@@ -319,6 +325,7 @@ int main(int argc, char **argv) {
     ac.default_time_limit_s = std::min(o.time_limit_s, o.max_time_limit_s);
     ac.max_time_limit_s = o.max_time_limit_s;
     ac.max_work = o.max_work;
+    ac.max_cfd_memory_bytes = o.max_cfd_memory_mb * 1048576.0;
     wb::api::HttpMetrics http_metrics;
     wb::api::Api api(ac, queue, readers, artifacts, &pool, http_metrics);
     api.set_writer_stats([&writer] { return writer.stats(); });

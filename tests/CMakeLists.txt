@@ -15,8 +15,10 @@ target_include_directories(wb_validation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(validation_report validation/report_main.cpp)
 target_link_libraries(validation_report PRIVATE wb_validation wb_warnings)
+target_compile_definitions(validation_report PRIVATE
+  WB_RECORDED_DIR="${CMAKE_CURRENT_SOURCE_DIR}/validation/recorded")
 
-foreach(dir core model kinematics aero structure fsi flight energetics study render report validation cli)
+foreach(dir core model kinematics aero cfd structure fsi flight energetics study render report validation cli)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
   if(srcs)
     add_executable(test_${dir} ${srcs})

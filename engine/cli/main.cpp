@@ -2,10 +2,12 @@
 //   wingbeat presets                         list presets with their names
 //   wingbeat validate SPEC [--set P=V ...]   print every schema and physics problem, exit 2
 //   wingbeat run SPEC|--preset ID [--set /json/pointer=value ...] --out DIR [--quiet]
+//                [--max-memory-mb N]   (a CFD run above N MiB is refused, default 2048)
 //   wingbeat render RESULT.json --out DIR [--plot NAME ...] [--width PX] [--height PX]
 //                   [--cycles N] [--quantities a,b,...]   plots of a result as PNG files
 // Exit codes: 0 success, 1 run failed (numerical) or cancelled, 2 bad input or unreadable
 // file, 64 bad command line.
+#include "study/cfd_run.hpp"
 #include "study/result_io.hpp"
 #include "study/run.hpp"
 #include "study/spec.hpp"
@@ -14,6 +16,7 @@
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iostream>
@@ -29,7 +32,7 @@ int usage(std::ostream &out, int code) {
          "  wingbeat presets\n"
          "  wingbeat validate SPEC.json [--set /json/pointer=value ...]\n"
          "  wingbeat run (SPEC.json | --preset ID) [--set /json/pointer=value ...] --out DIR "
-         "[--quiet] [--progress-fd FD]\n"
+         "[--quiet] [--progress-fd FD] [--max-memory-mb N]\n"
          "  wingbeat render RESULT.json --out DIR [--plot NAME ...] [--width PX] [--height PX]\n"
          "                  [--cycles N] [--quantities a,b,...]\n"
          "  wingbeat schema (run_spec | result)\n"
@@ -98,6 +101,7 @@ int main(int argc, char **argv) {
     std::vector<std::string> sets;
     bool have_spec = false, quiet = false;
     int progress_fd = -1;
+    double max_memory_bytes = wb::kDefaultMaxCfdMemoryBytes;
     for (int i = 2; i < argc; ++i) {
       const std::string a = argv[i];
       auto next = [&](const char *what) -> std::string {
@@ -125,6 +129,15 @@ int main(int argc, char **argv) {
           std::cerr << "wingbeat: --progress-fd needs a file descriptor number\n";
           return usage(std::cerr, 64);
         }
+      } else if (a == "--max-memory-mb") {
+        const std::string v = next("a size in MiB");
+        char *end = nullptr;
+        const double mb = std::strtod(v.c_str(), &end);
+        if (v.empty() || *end != '\0' || !(mb > 0 && mb < 1e9)) {
+          std::cerr << "wingbeat: --max-memory-mb needs a positive number of MiB\n";
+          return usage(std::cerr, 64);
+        }
+        max_memory_bytes = mb * 1048576.0;
       } else if (!a.empty() && a[0] != '-' && !have_spec) {
         spec = wb::read_json_file(a);
         base_dir = std::filesystem::path(a).parent_path();
@@ -139,6 +152,23 @@ int main(int argc, char **argv) {
     if (!have_spec)
       return usage(std::cerr, 64);
     const wb::RunConfig cfg = wb::load_config(spec, base_dir, sets);
+    if (cfg.cfd.enabled) {
+      // the size of a CFD run is known before it starts: refuse one above the memory limit
+      const std::vector<wb::Problem> over = wb::cfd_limit_problems(cfg.cfd, max_memory_bytes, 0);
+      if (!over.empty())
+        throw wb::SimError(wb::ErrorKind::kInvalidInput, over);
+    }
+    if (cmd == "validate" && cfg.cfd.enabled) {
+      const wb::CfdEstimate e = wb::estimate_cfd(cfg.cfd);
+      std::cout << "valid: 2D flow at Re " << cfg.cfd.reynolds_number << ", "
+                << cfg.cfd.flow.cells[0] << " x " << cfg.cfd.flow.cells[1]
+                << " cells (h = " << cfg.cfd.flow.h_m << " m), " << cfg.cfd.bodies.size()
+                << (cfg.cfd.bodies.size() == 1 ? " body" : " bodies") << ", about " << e.steps
+                << " steps (" << e.cell_steps << " cell steps, about " << e.seconds << " s on "
+                << cfg.cfd.flow.threads << (cfg.cfd.flow.threads == 1 ? " thread" : " threads")
+                << ", " << e.bytes() / 1048576.0 << " MiB)\n";
+      return 0;
+    }
     if (cmd == "validate") {
       std::cout << "valid: " << cfg.insect.wing.blades.size() << " blades, "
                 << cfg.sim.steps_per_cycle << " steps per cycle, ";
@@ -200,7 +230,11 @@ int main(int argc, char **argv) {
     if (!quiet) {
       wb::print_summary(cfg, res, std::cout);
       std::cout << "  wrote " << (out_dir / "result.json").string()
-                << (cfg.sim.csv ? " and timeseries.csv" : "") << "\n";
+                << (cfg.sim.csv ? " and timeseries.csv" : "")
+                << (res.artifacts.empty()
+                        ? std::string()
+                        : " and " + std::to_string(res.artifacts.size()) + " field files")
+                << "\n";
     }
     return 0;
   } catch (const wb::SimError &e) {

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <optional>
@@ -1159,9 +1160,211 @@ Figure passive_figure(const Json &result, const PassiveKind &k, const PlotOption
   return fig;
 }
 
+// ---- CFD results (analysis kind "cfd", docs/API.md "CFD runs") ----
+
+// the force-coefficient columns of a CFD time series: every body's drag and lift
+std::vector<std::string> cfd_coefficient_columns(const std::map<std::string, Column> &cols) {
+  std::vector<std::string> out;
+  auto ends = [](const std::string &s, const std::string &e) {
+    return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
+  };
+  for (const char *which : {"drag_coefficient", "lift_coefficient"})
+    for (const auto &[name, col] : cols)
+      if (ends(name, which) && name.find("pressure_") == std::string::npos &&
+          name.rfind("control_volume_", 0) != 0)
+        out.push_back(name);
+  // the first body's (unprefixed) columns lead
+  std::stable_sort(out.begin(), out.end(), [](const std::string &a, const std::string &b) {
+    const bool pa = a == "drag_coefficient" || a == "lift_coefficient",
+               pb = b == "drag_coefficient" || b == "lift_coefficient";
+    return pa && !pb;
+  });
+  return out;
+}
+
+std::string cfd_curve_label(const std::string &column) {
+  static const std::map<std::string, std::string> kNames = {
+      {"drag_coefficient", "drag C_D"},
+      {"lift_coefficient", "lift C_L"},
+      {"pressure_drag_coefficient", "pressure drag"},
+      {"pressure_lift_coefficient", "pressure lift"},
+      {"moment_coefficient", "moment C_M"},
+      {"control_volume_drag_coefficient", "drag C_D, control volume"},
+      {"control_volume_lift_coefficient", "lift C_L, control volume"}};
+  const auto it = kNames.find(column);
+  return it != kNames.end() ? it->second : split_unit(column).first;
+}
+
+Figure cfd_force_figure(const Json &result, const Json &an, const PlotOptions &opt) {
+  if (opt.cycles != 1)
+    bad("/cycles", "a CFD record is not periodic: it is drawn once over the run; cycles must be 1");
+  const auto cols = columns_of(result);
+  const std::vector<std::string> qs =
+      opt.quantities.empty() ? cfd_coefficient_columns(cols) : opt.quantities;
+  if (qs.empty())
+    bad("/time_series", "the result has no force-coefficient columns (output.time_series off?)");
+  std::string unit;
+  for (std::size_t i = 0; i < qs.size(); ++i) {
+    const auto it = cols.find(qs[i]);
+    if (it == cols.end())
+      bad("/quantities/" + std::to_string(i), "no time series column '" + qs[i] + "'");
+    if (i == 0)
+      unit = it->second.unit;
+    else if (it->second.unit != unit)
+      bad("/quantities/" + std::to_string(i), "'" + qs[i] + "' is in " + it->second.unit +
+                                                  ", the plot's first quantity in " + unit +
+                                                  "; one plot shows one unit");
+  }
+  const auto t = cols.find("t_s");
+  if (t == cols.end())
+    bad("/time_series/columns/t_s", "the time series has no time column t_s");
+  const double L = number_at(an, "/reference/length_m", 0),
+               U = number_at(an, "/reference/speed_m_s", 0);
+  std::vector<double> x = numbers(*t->second.values);
+  const bool convective = L > 0 && U > 0;
+  if (convective)
+    for (double &v : x)
+      v *= U / L;
+  render::CyclePlot p;
+  p.periodic = false;
+  const bool coefficients = opt.quantities.empty() || unit == "-";
+  p.title = opt.quantities.empty() ? "Force coefficients" : "Time series";
+  p.quantity = coefficients ? "force coefficient" : "value";
+  if (!opt.quantities.empty() && qs.size() == 1)
+    p.quantity = split_unit(qs[0]).first;
+  p.unit = unit == "-" ? "" : unit;
+  p.t_over_T = x;
+  p.width_px = opt.width_px;
+  p.height_px = opt.height_px;
+  for (const auto &q : qs) {
+    render::Curve c;
+    c.label = cfd_curve_label(q);
+    // another body's column: "wing: lift C_L"
+    for (const char *base : {"_drag_coefficient", "_lift_coefficient"})
+      if (const auto at = q.rfind(base);
+          at != std::string::npos && at > 0 && at + std::strlen(base) == q.size() &&
+          q.rfind("control_volume", 0) != 0 && q.rfind("pressure", 0) != 0)
+        c.label = q.substr(0, at) + ": " + cfd_curve_label(base + 1);
+    c.dashed = q.find("lift") != std::string::npos;
+    c.y = numbers(*cols.at(q).values);
+    p.curves.push_back(std::move(c));
+  }
+  std::string foot;
+  for (const char *k : {"drag_coefficient_mean", "lift_coefficient_amplitude", "strouhal_number"})
+    if (const Json *v = find_pointer(result, ("/summary/" + std::string(k)).c_str());
+        v && v->is_number())
+      foot += (foot.empty() ? "" : ", ") +
+              std::string(k == std::string("drag_coefficient_mean")        ? "mean C_D "
+                          : k == std::string("lift_coefficient_amplitude") ? "C_L amplitude "
+                                                                           : "St ") +
+              plain(std::round(v->get<double>() * 1000) / 1000);
+  p.footnote = (foot.empty() ? "" : foot + " (last whole shedding periods) \xC2\xB7 ") + "Re " +
+               plain(number_at(an, "/reference/reynolds_number", 0)) + " \xC2\xB7 " +
+               footnote_of(result, opt);
+  Figure fig = render::cycle_plot(p);
+  fig.x.label = convective ? "time t U/L (convective units)" : "time (s)";
+  // the impulsive start's peak (added mass, tens of times the later values) would flatten
+  // the rest: the y range follows the record after the first tenth, and zero
+  if (!fig.lines.empty() && !x.empty() && x.back() > x.front()) {
+    const double from = x.front() + 0.1 * (x.back() - x.front());
+    double lo = 0, hi = 0;
+    bool cut = false;
+    for (const auto &ln : fig.lines)
+      for (std::size_t i = 0; i < ln.x.size() && i < ln.y.size(); ++i) {
+        if (!std::isfinite(ln.y[i]))
+          continue;
+        if (ln.x[i] >= from) {
+          lo = std::min(lo, ln.y[i]);
+          hi = std::max(hi, ln.y[i]);
+        }
+      }
+    for (const auto &ln : fig.lines)
+      for (std::size_t i = 0; i < ln.x.size() && i < ln.y.size(); ++i)
+        cut = cut || (ln.x[i] < from &&
+                      (ln.y[i] > hi + 0.5 * (hi - lo) || ln.y[i] < lo - 0.5 * (hi - lo)));
+    if (cut && hi > lo) {
+      fig.y.min = lo - 0.08 * (hi - lo);
+      fig.y.max = hi + 0.08 * (hi - lo);
+      fig.footnote = "the start's peak is off the scale \xC2\xB7 " + fig.footnote;
+    }
+  }
+  return fig;
+}
+
+Figure cfd_vorticity_figure(const Json &result, const Json &an, const PlotOptions &opt) {
+  no_options("vorticity", opt, "the last saved vorticity field with the bodies");
+  const Json *snap = find_pointer(an, "/vorticity_snapshot");
+  if (!snap || !snap->is_object())
+    bad("/analysis/vorticity_snapshot", "the result has no vorticity snapshot");
+  const int nx = snap->value("nx", 0), ny = snap->value("ny", 0);
+  const Json *vals = find_pointer(*snap, "/values_1_s"), *xs = find_pointer(*snap, "/x_m"),
+             *ys = find_pointer(*snap, "/y_m"), *mask = find_pointer(*snap, "/mask");
+  if (nx < 2 || ny < 2 || !vals || !vals->is_array() ||
+      vals->size() != static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) || !xs ||
+      !xs->is_array() || xs->size() != 2 || !ys || !ys->is_array() || ys->size() != 2)
+    bad("/analysis/vorticity_snapshot", "the snapshot needs nx, ny >= 2, x_m, y_m and nx x ny "
+                                        "values_1_s");
+  render::MapPlot m;
+  render::Field &f = m.field;
+  f.nx = nx;
+  f.ny = ny;
+  f.x0 = (*xs)[0].get<double>();
+  f.x1 = (*xs)[1].get<double>();
+  f.y0 = (*ys)[0].get<double>();
+  f.y1 = (*ys)[1].get<double>();
+  f.values = numbers(*vals);
+  if (mask && mask->is_array() && mask->size() == f.values.size())
+    for (const auto &v : *mask)
+      f.mask.push_back(v.is_number() && v.get<double>() != 0 ? 1 : 0);
+  // the colour range: the 98th percentile of |omega| in the fluid (the peaks at the surface
+  // would wash out the wake), symmetric about zero
+  std::vector<double> mag;
+  for (std::size_t i = 0; i < f.values.size(); ++i)
+    if ((f.mask.empty() || !f.mask[i]) && std::isfinite(f.values[i]))
+      mag.push_back(std::abs(f.values[i]));
+  double vmax = 1;
+  if (!mag.empty()) {
+    const auto k = static_cast<std::size_t>(0.98 * static_cast<double>(mag.size() - 1));
+    std::nth_element(mag.begin(), mag.begin() + static_cast<std::ptrdiff_t>(k), mag.end());
+    vmax = mag[k] > 0 ? mag[k] : 1;
+  }
+  for (double &v : f.values)
+    v = std::clamp(v, -vmax, vmax);
+  f.vmin = -vmax;
+  f.vmax = vmax;
+  f.map = render::Colormap::kDiverging;
+  f.levels = 15;
+  f.colorbar_label = "vorticity \xCF\x89 (1/s): red anticlockwise, blue clockwise";
+  m.title = "Vorticity at t = " + plain(snap->value("time_s", 0.0)) + " s";
+  m.x_label = "x (m)";
+  m.y_label = "y (m)";
+  m.equal_aspect = true;
+  m.width_px = opt.width_px;
+  m.height_px = opt.height_px;
+  Figure fig = render::map_plot(m);
+  fig.footnote = "bodies grey; colours clipped at \xC2\xB1" + plain(vmax) + " 1/s \xC2\xB7 " +
+                 footnote_of(result, opt);
+  return fig;
+}
+
+std::vector<PlotInfo> cfd_catalog(const Json &result, const Json &an) {
+  std::vector<PlotInfo> out;
+  const auto cols = columns_of(result);
+  if (cols.count("t_s")) {
+    auto qs = cfd_coefficient_columns(cols);
+    if (!qs.empty())
+      out.push_back({"force_coefficients", "Force coefficients over time", std::move(qs)});
+  }
+  if (const Json *snap = find_pointer(an, "/vorticity_snapshot"); snap && snap->is_object())
+    out.push_back({"vorticity", "Vorticity snapshot with the bodies", {}});
+  return out;
+}
+
 std::vector<PlotInfo> analysis_catalog(const Json &result, const Json &an) {
   std::vector<PlotInfo> out;
   const std::string kind = kind_of(an);
+  if (kind == "cfd")
+    return cfd_catalog(result, an);
   const EigenSets e = eigen_sets(an);
   if (kind != "trim" && kind != "free_flight" && kind != "passive" &&
       !(e.first.values.empty() && e.second.values.empty()))
@@ -1197,6 +1400,13 @@ std::vector<PlotInfo> analysis_catalog(const Json &result, const Json &an) {
 // nullopt when `name` is not a plot of flight and control results
 std::optional<Figure> analysis_figure(const Json &result, const Json &an, const std::string &name,
                                       const PlotOptions &opt) {
+  if (kind_of(an) == "cfd") {
+    if (name == "force_coefficients")
+      return cfd_force_figure(result, an, opt);
+    if (name == "vorticity")
+      return cfd_vorticity_figure(result, an, opt);
+    return std::nullopt;
+  }
   if (name == "eigenvalues")
     return eigenvalue_figure(result, an, opt);
   if (name == "pole_loci")
@@ -1217,11 +1427,14 @@ std::optional<Figure> analysis_figure(const Json &result, const Json &an, const 
 
 std::pair<std::string, std::string> split_unit(const std::string &key) {
   // first match wins: longer suffixes before the ones they end with
-  static const std::array<std::pair<const char *, const char *>, 36> kSuffixes = {{
+  static const std::array<std::pair<const char *, const char *>, 39> kSuffixes = {{
       {"_N_m_s_per_rad", "N m s/rad"},
       {"_N_m_per_rad", "N m/rad"},
       {"_N_s_per_rad", "N s/rad"},
       {"_N_s_per_m", "N s/m"},
+      {"_N_per_m", "N/m"},
+      {"_W_per_m", "W/m"},
+      {"_J_per_m", "J/m"},
       {"_N_per_rad", "N/rad"},
       {"_N_m_s", "N m s"},
       {"_N_s", "N s"},
@@ -1351,6 +1564,7 @@ Figure run_figure(const Json &result, const std::string &name, const PlotOptions
            "response, response_attitude, response_rates, response_velocity, response_position";
   for (const PassiveKind &k : kPassiveKinds)
     known += std::string(", ") + k.name;
+  known += "; CFD results: force_coefficients, vorticity";
   bad("/name", "no plot named '" + name + "' (" + known +
                    "; GET /v1/runs/{id}/plots lists those that fit a run)");
 }

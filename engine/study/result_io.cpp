@@ -24,7 +24,8 @@ Json result_document(const RunConfig &cfg, const RunResult &res) {
   doc["metadata"] = {
       {"engine", "wingbeat"},
       {"engine_version", kEngineVersion},
-      {"model", cfg.hinge.enabled     ? "quasi-steady blade element, passive feathering hinge"
+      {"model", cfg.cfd.enabled       ? "2D incompressible Navier-Stokes, immersed rigid bodies"
+                : cfg.hinge.enabled   ? "quasi-steady blade element, passive feathering hinge"
                 : cfg.flight.enabled  ? "quasi-steady blade element, rigid-body flight dynamics"
                 : cfg.control.enabled ? "seed 003 linear pitch model (eqs. 13-23)"
                                       : "quasi-steady blade element"},
@@ -50,11 +51,18 @@ Json result_document(const RunConfig &cfg, const RunResult &res) {
     doc["time_series"] = {
         {"rows", res.series.rows()},
         {"columns", cols},
-        {"note", (res.series_note.empty() ? std::string("last simulated cycle") : res.series_note) +
-                     "; forces are the air's force on both wings, global frame (x forward, y "
-                     "left, z up) unless the name says body or stroke; moments about the body "
-                     "centre of mass, pitch nose up positive"}};
+        {"note",
+         cfg.cfd.enabled
+             ? res.series_note
+             : (res.series_note.empty() ? std::string("last simulated cycle") : res.series_note) +
+                   "; forces are the air's force on both wings, global frame (x "
+                   "forward, y left, z up) unless the name says body or stroke; moments "
+                   "about the body centre of mass, pitch nose up positive"}};
   }
+  // binary outputs (CFD field files): files next to result.json, artifacts of the service
+  for (const RunArtifact &a : res.artifacts)
+    doc["artifacts"].push_back(
+        {{"name", a.name}, {"media_type", a.media_type}, {"size_bytes", a.bytes.size()}});
   for (const auto &[name, table] : res.tables) {
     Json cols = Json::object();
     for (std::size_t i = 0; i < table.names.size(); ++i)
@@ -84,7 +92,7 @@ void write_outputs(const RunConfig &cfg, const RunResult &res, const std::filesy
   auto write_file = [&](const std::string &name, auto &&fill) {
     const auto tmp = dir / (name + ".tmp"), dst = dir / name;
     {
-      std::ofstream f(tmp);
+      std::ofstream f(tmp, std::ios::binary);
       if (!f)
         throw SimError(ErrorKind::kIo, "", "cannot write '" + tmp.string() + "'");
       fill(f);
@@ -95,7 +103,18 @@ void write_outputs(const RunConfig &cfg, const RunResult &res, const std::filesy
     if (ec)
       throw SimError(ErrorKind::kIo, "", "cannot rename to '" + dst.string() + "'");
   };
-  // the CSV first: result.json appears last, so its presence means the set is complete
+  // the CSV and the artifacts first: result.json appears last, so its presence means the set
+  // is complete
+  for (const RunArtifact &a : res.artifacts) {
+    if (a.name.empty() ||
+        a.name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                 "0123456789_.-") != std::string::npos ||
+        a.name[0] == '.')
+      throw SimError(ErrorKind::kIo, "", "artifact name '" + a.name + "' is not a plain file name");
+    write_file(a.name, [&](std::ostream &f) {
+      f.write(a.bytes.data(), static_cast<std::streamsize>(a.bytes.size()));
+    });
+  }
   if (cfg.sim.csv)
     write_file("timeseries.csv", [&](std::ostream &f) { write_csv(res.series, f); });
   write_file("result.json",
@@ -132,6 +151,16 @@ void print_summary(const RunConfig &cfg, const RunResult &res, std::ostream &out
     line("passive M_thetadot", "M_thetadot_N_m_s_per_rad", 1e6, "uN m s/rad");
     line("fitted K_theta", "K_theta_fit", 1e6, "uN m/rad");
     line("free flight: largest pitch change", "free_flight_max_pitch_change_deg", 1, "deg");
+    // CFD runs (the first body; analysis.bodies has every body)
+    line("Reynolds number U L / nu", "reynolds_number", 1, "");
+    line("grid cells", "cells", 1, "");
+    line("time steps", "steps", 1, "");
+    line("mean drag coefficient C_D", "drag_coefficient_mean", 1, "");
+    line("lift coefficient amplitude", "lift_coefficient_amplitude", 1, "");
+    line("lift coefficient rms", "lift_coefficient_rms", 1, "");
+    line("Strouhal number f L / U", "strouhal_number", 1, "");
+    line("largest CFL number", "max_cfl", 1, "");
+    line("largest divergence", "max_divergence_1_s", 1, "1/s");
     return;
   }
   out << "  " << s.value("blades", 0) << " blades x " << s.value("steps_per_cycle", 0)

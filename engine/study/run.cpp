@@ -2,6 +2,7 @@
 #include "study/flight_run.hpp"
 
 #include "study/bending_run.hpp"
+#include "study/cfd_run.hpp"
 #include "study/chordwise_run.hpp"
 #include "study/cycle_series.hpp"
 #include "study/hinge_run.hpp"
@@ -147,6 +148,10 @@ WorkEstimate estimate_work(const RunConfig &cfg) {
   const double per_cycle =
       2.0 * static_cast<double>(cfg.insect.wing.blades.size()) * cfg.sim.steps_per_cycle;
   WorkEstimate w;
+  if (cfg.cfd.enabled) {
+    w.pass = w.total = estimate_cfd(cfg.cfd).cell_steps / kCellStepsPerWork;
+    return w;
+  }
   const double per_average =
       2.0 * static_cast<double>(cfg.insect.wing.blades.size()) *
       (cfg.flight.enabled ? cfg.flight.samples_per_cycle : cfg.control.samples_per_cycle);
@@ -191,6 +196,8 @@ WorkEstimate estimate_work(const RunConfig &cfg) {
 }
 
 RunResult run_spec(const RunConfig &cfg, const RunControl &control) {
+  if (cfg.cfd.enabled)
+    return run_cfd(cfg, control);
   if (cfg.flight.enabled)
     return run_flight(cfg, control);
   if (cfg.control.enabled)

@@ -28,6 +28,14 @@ struct TimeSeries {
   const std::vector<Real> &column(const std::string &name) const;
 };
 
+// a binary output of a run (the field files of a CFD run): written next to result.json by the
+// command line, stored as an artifact by the service, listed in the result's "artifacts"
+struct RunArtifact {
+  std::string name;       // file name, [A-Za-z0-9_.-] only
+  std::string media_type; // "application/octet-stream"
+  std::string bytes;
+};
+
 struct RunResult {
   RunStatus status = RunStatus::kSucceeded;
   std::string error;       // reason when failed or cancelled
@@ -39,13 +47,15 @@ struct RunResult {
   // structured results of the analyses (flight and control runs: matrices, modes, maps as
   // grids, fits); null for the other run kinds
   Json analysis;
+  std::vector<RunArtifact> artifacts;
   double wall_time_s = 0;
   long long element_evaluations = 0; // blade-element evaluations (both wings, all steps)
 };
 
 // Blade-element evaluations a run may take (both wings, every step): `pass` is one pass over
 // the cycles (the size a server limits), `total` the worst case with every repetition (the
-// induced-velocity closure, the hinge's iterations and its cycles until periodic).
+// induced-velocity closure, the hinge's iterations and its cycles until periodic). A CFD run
+// counts one unit per kCellStepsPerWork cell steps (study/cfd_run.hpp).
 struct WorkEstimate {
   double pass = 0;
   double total = 0;

@@ -789,6 +789,15 @@ RunConfig build_config(const Json &resolved, const std::filesystem::path &base_d
   cfg.sim.csv = rd.bool_or("/output/csv", true);
   cfg.sim.plots = rd.bool_or("/output/plots", true);
 
+  // a CFD run (/cfd) has bodies in a flow instead of an insect and its kinematics
+  if (rd.has("/cfd")) {
+    read_cfd(rd, cfg);
+    cfg.insect.name = rd.str_or("/name", "cfd");
+    if (!rd.problems.empty())
+      throw SimError(ErrorKind::kInvalidInput, rd.problems);
+    return cfg;
+  }
+
   // morphology
   cfg.insect.name = rd.str_or("/insect/name", rd.str_or("/name", "insect"));
   cfg.insect.body.mass_kg = rd.num("/insect/body/mass_kg");

@@ -4,6 +4,8 @@
 // resolved document is checked against the schema and then for physics (chord longer than the
 // span, masses, limits), every problem reported with its JSON pointer.
 #include "aero/blade_element.hpp"
+#include "cfd/bodies.hpp"
+#include "cfd/navier_stokes.hpp"
 #include "core/error.hpp"
 #include "flight/pitch_control.hpp"
 #include "flight/stability.hpp"
@@ -123,6 +125,52 @@ struct ControlConfig {
   int samples_per_cycle = 1000;
 };
 
+// /cfd: 2D incompressible flow around rigid bodies in prescribed motion (engine/cfd,
+// docs/CFD.md; study/cfd_run.hpp). Lengths [m], times [s], angles [rad] here (the spec's _deg
+// values converted); pointers of problems are the spec's.
+struct CfdMotion {
+  enum class Type { kFixed, kOscillation, kRotationPulse };
+  Type type = Type::kFixed;
+  // oscillation: heave h(t) = heave_amplitude sin(2 pi f t + phase) along heave_direction
+  // (unit vector), pitch angle(t) = body angle + pitch_amplitude sin(2 pi f t + phase +
+  // pitch_phase) about the pose centre (the pivot of a plate or NACA section)
+  Real frequency_hz = 0;
+  Real heave_amplitude_m = 0;
+  Eigen::Vector2d heave_direction = Eigen::Vector2d(0, 1);
+  Real pitch_amplitude_rad = 0;
+  Real phase_rad = 0, pitch_phase_rad = 0;
+  // rotation pulse: rotation rate [rad/s] (anticlockwise +) for start_s < t < end_s, at rest
+  // before and after (the transient rotation that starts vortex shedding early)
+  Real rate_rad_s = 0, start_s = 0, end_s = 0;
+};
+
+struct CfdBodyConfig {
+  std::string name;
+  cfd::Shape2 shape;
+  Eigen::Vector2d position_m = Eigen::Vector2d::Zero(); // pose centre (circle centre, pivot)
+  Real angle_rad = 0; // body xi axis from x, anticlockwise (chord: leading edge at -xi)
+  CfdMotion motion;
+  // largest distance of the body from its mean pose centre over the motion [m]
+  Real reach_m = 0;
+  Real max_speed_m_s = 0; // fastest surface point [m/s]
+};
+
+struct CfdConfig {
+  bool enabled = false;
+  cfd::FlowConfig<2> flow; // grid, fluid, sponge, time step, threads (far field set here)
+  Eigen::Vector2d far_field_m_s = Eigen::Vector2d(1, 0);
+  Real reference_length_m = 1; // L of the coefficients and of Re = U L / nu
+  Real reference_speed_m_s = 1;
+  Real reynolds_number = 0;  // U L / nu
+  Real cells_per_length = 0; // L / h
+  Real duration_s = 0;
+  std::vector<Real> output_times_s; // field snapshots (artifacts)
+  Real sample_interval_s = 0;       // time-series rows
+  std::vector<CfdBodyConfig> bodies;
+  bool control_volume = false;
+  cfd::Box<2> control_volume_box{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+};
+
 struct RunConfig {
   Json spec;         // the resolved spec (preset merged with the overrides)
   Insect insect;     // morphology with the blades actually used
@@ -140,6 +188,7 @@ struct RunConfig {
   ChordwiseConfig chordwise;
   FlightConfig flight;
   ControlConfig control;
+  CfdConfig cfd;
 };
 
 // id -> preset document (embedded at build time from engine/study/presets/*.json)

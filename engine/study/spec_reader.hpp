@@ -86,5 +86,7 @@ private:
 // /flight and /control (study/flight_spec.cpp)
 void read_flight(Reader &rd, RunConfig &cfg);
 void read_control(Reader &rd, RunConfig &cfg, const std::filesystem::path &base_dir);
+// /cfd (study/cfd_spec.cpp): a run of its own kind, without insect and kinematics
+void read_cfd(Reader &rd, RunConfig &cfg);
 
 } // namespace wb

@@ -23,8 +23,9 @@ struct ApiConfig {
   int max_sweep_parameters = 4;
   double default_time_limit_s = 600; // per run
   double max_time_limit_s = 3600;
-  double max_work = 2e8;   // blade-element evaluations per run (2 wings)
-  int max_wait_s = 30;     // long poll
+  double max_work = 2e8; // blade-element evaluations per run (2 wings); CFD: study/cfd_run.hpp
+  double max_cfd_memory_bytes = 2048.0 * 1024 * 1024; // a CFD run's solver and fields [B]
+  int max_wait_s = 30;                                // long poll
   int max_long_polls = 16; // concurrent long polls (each holds an HTTP thread)
   int max_page = 500;      // list page size
   std::string version = "0.1.0";

@@ -1,5 +1,6 @@
 // /v1/runs: submit, get (ETag, long poll), list (keyset pages), cancel, result, artifacts.
 #include "api/api.hpp"
+#include "study/cfd_run.hpp"
 #include "study/result_io.hpp"
 #include "study/run.hpp"
 #include "study/spec.hpp"
@@ -73,7 +74,13 @@ Api::Prepared Api::prepare_run(const json &spec, const std::string &where,
   // counts every possible repetition (study/run.hpp estimate_work).
   const WorkEstimate est = estimate_work(cfg);
   const double per_pass = est.pass, work = est.total;
-  if (per_pass > cfg_.max_work)
+  if (cfg.cfd.enabled) { // memory and cell steps (one unit of work per kCellStepsPerWork)
+    const std::vector<Problem> over =
+        cfd_limit_problems(cfg.cfd, cfg_.max_cfd_memory_bytes, cfg_.max_work);
+    if (!over.empty())
+      fail(422, "Unprocessable Content", "the CFD run is larger than this server accepts",
+           prefixed(over, where));
+  } else if (per_pass > cfg_.max_work)
     fail(422, "Unprocessable Content", "the run is larger than this server accepts",
          {{where + (cfg.hinge.enabled ? "/hinge/max_cycles" : "/simulation"),
            "blades x steps_per_cycle x cycles x 2 wings = " + std::to_string(per_pass) +

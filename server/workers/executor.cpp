@@ -45,6 +45,27 @@ std::string read_file(const std::filesystem::path &p) {
   return ss.str();
 }
 
+// the binary files a result document lists ("artifacts": CFD field files), read from the
+// engine's output folder; a name that is not a plain file name is refused
+void add_listed_artifacts(const std::string &result_json, const std::filesystem::path &dir,
+                          Outcome &out) {
+  const Json doc = Json::parse(result_json);
+  const auto it = doc.find("artifacts");
+  if (it == doc.end() || !it->is_array())
+    return;
+  for (const Json &a : *it) {
+    const std::string name = a.value("name", "");
+    if (name.empty() || name[0] == '.' ||
+        name.find_first_not_of(
+            "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.-") !=
+            std::string::npos ||
+        name == "result.json" || name == "timeseries.csv")
+      throw std::runtime_error("the result lists an artifact with a bad name");
+    out.artifacts.push_back({name, a.value("media_type", std::string("application/octet-stream")),
+                             read_file(dir / name)});
+  }
+}
+
 } // namespace
 
 void split_result(const std::string &result_with_series, const std::string &csv, Outcome &out) {
@@ -83,6 +104,8 @@ Outcome run_in_thread(const queue::Claim &claim, RunContext &ctx) {
       csv = ss.str();
     }
     split_result(result_document(cfg, res).dump(1) + "\n", csv, out);
+    for (const RunArtifact &a : res.artifacts) // CFD field files
+      out.artifacts.push_back({a.name, a.media_type, a.bytes});
     out.kind = Outcome::kSucceeded;
   } catch (const SimError &e) {
     out.kind = Outcome::kFailed;
@@ -145,9 +168,11 @@ Outcome run_in_child(const queue::Claim &claim, RunContext &ctx, const ChildOpti
   // everything the child needs is prepared before fork: only async-signal-safe calls after
   const std::string engine = opt.engine.string(), spec_path = (dir / "spec.json").string(),
                     out_dir = (dir / "out").string(), log_path = (dir / "engine.log").string();
-  const char *argv[] = {engine.c_str(),  "run",     spec_path.c_str(), "--out",
-                        out_dir.c_str(), "--quiet", "--progress-fd",   "3",
-                        nullptr};
+  // a CFD run may hold as much as the child's address space allows
+  const std::string memory_mb = std::to_string(opt.memory_limit_bytes >> 20);
+  const char *argv[] = {
+      engine.c_str(),  "run", spec_path.c_str(), "--out",           out_dir.c_str(), "--quiet",
+      "--progress-fd", "3",   "--max-memory-mb", memory_mb.c_str(), nullptr};
   const double cpu_limit = claim.time_limit_s + 5;
   [[maybe_unused]] rlimit as{static_cast<rlim_t>(opt.memory_limit_bytes),
                              static_cast<rlim_t>(opt.memory_limit_bytes)};
@@ -271,7 +296,9 @@ Outcome run_in_child(const queue::Claim &claim, RunContext &ctx, const ChildOpti
       std::string csv;
       if (fs::exists(dir / "out" / "timeseries.csv"))
         csv = read_file(dir / "out" / "timeseries.csv");
-      split_result(read_file(dir / "out" / "result.json"), csv, out);
+      const std::string result = read_file(dir / "out" / "result.json");
+      split_result(result, csv, out);
+      add_listed_artifacts(result, dir / "out", out);
       out.kind = Outcome::kSucceeded;
     } catch (const std::exception &e) {
       out.kind = Outcome::kInfrastructure;

@@ -48,6 +48,9 @@ TEST(Spec, SmallestSpecIsAPreset) {
 TEST(Spec, EveryPresetLoadsRunsAndMatchesTheResultSchema) {
   ASSERT_GE(presets().size(), 12u);
   for (const auto &[id, doc] : presets()) {
+    EXPECT_TRUE(doc.contains("sources")) << id << " has no citations";
+    if (resolve_spec({{"preset", id}}).contains("cfd"))
+      continue; // CFD presets: tests/study/cfd_runs_test.cpp
     Json spec{{"preset", id}, {"simulation", {{"steps_per_cycle", 100}}}};
     const RunConfig cfg = load_config(spec, ".");
     const RunResult r = run_quasi_steady(cfg);
@@ -59,7 +62,6 @@ TEST(Spec, EveryPresetLoadsRunsAndMatchesTheResultSchema) {
                           "inertial_power_mean_W", "total_power_mean_W", "tip_velocity_mean_m_s",
                           "reynolds_number", "peak_horizontal_inertial_force_N"})
       EXPECT_TRUE(r.summary.contains(k)) << id << " " << k;
-    EXPECT_TRUE(doc.contains("sources")) << id << " has no citations";
   }
 }
 

@@ -10,5 +10,6 @@ void bending_cases(std::vector<Case> &out); // seed 002 spanwise bending (bendin
 void beam_cases(std::vector<Case> &out);    // chordwise beam, seed 001 eq. A3 (beam_cases.cpp)
 void control_cases(std::vector<Case> &out); // seed 003 closed-loop pitch control
 void flight_cases(std::vector<Case> &out);  // trim, derivatives, modes (flight_cases.cpp)
+void cfd_cases(std::vector<Case> &out);     // Navier-Stokes solver, Taylor-Green (cfd_cases.cpp)
 
 } // namespace wb::validation

@@ -261,6 +261,7 @@ std::vector<Case> run_all() {
   beam_cases(out);
   control_cases(out);
   flight_cases(out);
+  cfd_cases(out);
   return out;
 }
 

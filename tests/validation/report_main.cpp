@@ -2,9 +2,13 @@
 // tolerance and verdict. Regenerate with scripts/validation-report.sh; never edit by hand.
 #include "validation/cases.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <vector>
 
 int main() {
   using namespace wb::validation;
@@ -102,5 +106,17 @@ No continuous parameter was fitted to the published forces.
   for (const auto &c : cases)
     if (!c.note.empty())
       std::cout << "- **" << c.id << "**: " << c.note << "\n";
+  // long validations run as separate commands; their results, with the commands, are kept in
+  // tests/validation/recorded/*.md and appended here in name order
+  std::vector<std::filesystem::path> recorded;
+  if (std::filesystem::is_directory(WB_RECORDED_DIR))
+    for (const auto &e : std::filesystem::directory_iterator(WB_RECORDED_DIR))
+      if (e.path().extension() == ".md")
+        recorded.push_back(e.path());
+  std::sort(recorded.begin(), recorded.end());
+  for (const auto &p : recorded) {
+    std::ifstream in(p);
+    std::cout << "\n" << in.rdbuf();
+  }
   return fail == 0 ? 0 : 1;
 }

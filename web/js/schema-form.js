@@ -337,7 +337,12 @@ export function assemble(model, raw) {
           const r = parseRaw({ kind: 'enum' }, get(n.tagPointer));
           tag = r.value;
         }
-        if (tag === undefined) return n.required ? {} : undefined;
+        if (tag === undefined) {
+          if (!n.required) return undefined;
+          const empty = {};
+          placeholders.add(empty);
+          return empty;
+        }
         return members(n.branch(tag), n, { [n.tag]: tag }, true);
       }
       case 'vector': {
@@ -349,13 +354,21 @@ export function assemble(model, raw) {
         return leaf(n);
     }
   };
+  // objects that hold nothing set, kept only because they are required: they do not make the
+  // object around them count as set (an optional section with a required sub-object, /cfd
+  // with /cfd/domain, stays out of the document when none of its fields is filled)
+  const placeholders = new WeakSet();
   const members = (children, n, start, always = false) => {
     const out = start;
+    let set = Object.keys(out).length;
     for (const c of children) {
       const v = walk(c);
-      if (v !== undefined) out[c.key] = v;
+      if (v === undefined) continue;
+      out[c.key] = v;
+      if (!(v !== null && typeof v === 'object' && placeholders.has(v))) set++;
     }
-    if (!always && Object.keys(out).length === 0 && !n.required && n.pointer !== '') return undefined;
+    if (!always && set === 0 && !n.required && n.pointer !== '') return undefined;
+    if (!always && set === 0 && n.pointer !== '') placeholders.add(out);
     return out;
   };
   const value = walk(model);

@@ -1,0 +1,101 @@
+// The 2D Navier-Stokes step (engine/cfd) per cell and time step, on 256^2, 512^2 and 1024^2
+// grids, one and two threads (docs/PERFORMANCE.md "CFD"). Baselines measured in the same run:
+// the FFT Poisson solve alone (three per step) and a STREAM-like triad over the same number of
+// doubles as one step's velocity fields, so the step reads as "so many Poisson solves" and
+// "so many memory sweeps" on whatever machine runs it.
+#include "cfd/navier_stokes.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace {
+
+using namespace wb;
+using namespace wb::cfd;
+
+// a cylinder (D = 1, 1/16 of the domain height) in a free stream with a sponge: the case the
+// solver runs, mask and sponge lists included; Re = 100
+FlowConfig<2> cylinder_box(int n, int threads) {
+  FlowConfig<2> c;
+  c.cells = {n, n};
+  c.h_m = 16.0 / n;
+  c.origin_m = VecD<2>(-5, -8);
+  c.viscosity_m2_s = 0.01;
+  c.far_field = [](Real) { return VecD<2>(1, 0); };
+  c.sponge_width_m = 1.5;
+  c.reference_speed_m_s = 1;
+  c.threads = threads;
+  return c;
+}
+
+void BM_CfdStep(benchmark::State &state) {
+  const int n = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
+  FlowSolver<2> s(cylinder_box(n, threads));
+  Shape2 circle;
+  circle.a = 0.5;
+  RigidBody2 body(circle, fixed_motion(Eigen::Vector2d::Zero()));
+  s.add_body(&body, false);
+  const Real dt = s.suggest_dt();
+  for (int k = 0; k < 3; ++k)
+    s.step(dt);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(s.step(dt));
+    benchmark::ClobberMemory();
+  }
+  const double cells = static_cast<double>(n) * n;
+  state.counters["ns_per_cell_step"] =
+      benchmark::Counter(cells * static_cast<double>(state.iterations()) * 1e-9,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["bytes_per_cell"] =
+      static_cast<double>(FlowSolver<2>::estimate_bytes({n, n})) / cells;
+  state.counters["threads"] = threads;
+}
+BENCHMARK(BM_CfdStep)
+    ->ArgsProduct({{256, 512, 1024}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_CfdPoisson(benchmark::State &state) {
+  const int n = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
+  const Grid<2> g({n, n}, 1.0 / n, VecD<2>::Zero());
+  PoissonFft<2> p(g, threads);
+  Field phi(static_cast<std::size_t>(g.padded_size()));
+  std::vector<double> rhs(static_cast<std::size_t>(g.cells()));
+  for (std::size_t k = 0; k < rhs.size(); ++k)
+    rhs[k] = std::sin(0.001 * static_cast<double>(k));
+  for (auto _ : state) {
+    std::copy(rhs.begin(), rhs.end(), p.rhs()); // the step writes div u there the same way
+    p.solve_into(phi.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["ns_per_cell"] = benchmark::Counter(
+      static_cast<double>(n) * n * static_cast<double>(state.iterations()) * 1e-9,
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_CfdPoisson)
+    ->ArgsProduct({{256, 512, 1024}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// a = b + s c over two velocity components' worth of doubles: one memory sweep of a step
+void BM_TriadSweep(benchmark::State &state) {
+  const auto n =
+      static_cast<std::size_t>(state.range(0)) * static_cast<std::size_t>(state.range(0)) * 2;
+  std::vector<double> a(n, 0.0), b(n, 1.0), c(n, 2.0);
+  for (auto _ : state) {
+    for (std::size_t k = 0; k < n; ++k)
+      a[k] = b[k] + 0.5 * c[k];
+    benchmark::DoNotOptimize(a.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["ns_per_cell"] = benchmark::Counter(
+      static_cast<double>(n / 2) * static_cast<double>(state.iterations()) * 1e-9,
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_TriadSweep)->Arg(256)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond);
+
+} // namespace
+BENCHMARK_MAIN();

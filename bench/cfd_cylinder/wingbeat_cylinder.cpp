@@ -1,0 +1,127 @@
+// The wingbeat half of the Re = 100 cylinder benchmark (bench/cfd_cylinder/compare.sh): the
+// engine/cfd solver on a uniform grid with a sponge, the same start-up kick as the OpenFOAM
+// case by default (the cylinder spins at kick_omega rad/s until t = 2, ramping to rest by t = 3;
+// --kick-from, --kick-time, --kick-ramp move it), and the
+// force history as CSV with the header t,wall_s,cd,cl (analyse_forces.py reads it).
+//
+// usage: wb_cfd_cylinder OUT.csv [--ppd N] [--x0 X] [--x1 X] [--half-height Y] [--sponge W]
+//                        [--cfl C] [--threads T] [--end T] [--kick-omega W] [--re 100]
+//                        [--mask-width 1] [--mask-offset 1] [--kick-from 0] [--kick-time 2]
+//                        [--kick-ramp 1]
+// D = 1 m, U = 1 m/s, nu = 1 / Re m^2/s; lengths in D, times in D/U.
+#include "cfd/navier_stokes.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+int main(int argc, char **argv) {
+  using namespace wb;
+  using namespace wb::cfd;
+  if (argc < 2 || std::strcmp(argv[1], "--help") == 0) {
+    std::fprintf(stderr,
+                 "usage: %s OUT.csv [--ppd 24] [--x0 -12] [--x1 20] [--half-height 16] "
+                 "[--sponge 2] [--cfl 0.5] [--threads 1] [--end 80] [--kick-omega 1] [--re 100] "
+                 "[--mask-width 1] [--mask-offset 1]\n",
+                 argv[0]);
+    return 2;
+  }
+  double ppd = 24, x0 = -12, x1 = 20, ym = 16, sponge = 2, cfl = 0.5, end = 80, kick = 1, re = 100;
+  double mask_width = 1, mask_offset = 1, kick_from = 0, kick_time = 2, kick_ramp = 1;
+  int threads = 1;
+  for (int i = 2; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    const double v = std::atof(argv[i + 1]);
+    if (k == "--ppd")
+      ppd = v;
+    else if (k == "--x0")
+      x0 = v;
+    else if (k == "--x1")
+      x1 = v;
+    else if (k == "--half-height")
+      ym = v;
+    else if (k == "--sponge")
+      sponge = v;
+    else if (k == "--cfl")
+      cfl = v;
+    else if (k == "--threads")
+      threads = static_cast<int>(v);
+    else if (k == "--end")
+      end = v;
+    else if (k == "--kick-omega")
+      kick = v;
+    else if (k == "--kick-from")
+      kick_from = v;
+    else if (k == "--kick-time")
+      kick_time = v;
+    else if (k == "--kick-ramp")
+      kick_ramp = v;
+    else if (k == "--re")
+      re = v;
+    else if (k == "--mask-width")
+      mask_width = v;
+    else if (k == "--mask-offset")
+      mask_offset = v;
+    else {
+      std::fprintf(stderr, "unknown option %s\n", k.c_str());
+      return 2;
+    }
+  }
+  FlowConfig<2> c;
+  c.h_m = 1.0 / ppd;
+  c.cells = {static_cast<int>(std::lround((x1 - x0) * ppd)),
+             static_cast<int>(std::lround(2 * ym * ppd))};
+  c.origin_m = VecD<2>(x0, -ym);
+  c.viscosity_m2_s = 1 / re;
+  c.mask_half_width_cells = mask_width;
+  c.mask_offset = mask_offset;
+  c.far_field = [](Real) { return VecD<2>(1, 0); };
+  c.sponge_width_m = sponge;
+  c.reference_speed_m_s = 1;
+  c.cfl = cfl;
+  c.threads = threads;
+  const auto t_start = std::chrono::steady_clock::now();
+  FlowSolver<2> s(c);
+  Shape2 circle;
+  circle.a = 0.5;
+  // spin at kick rad/s over [kick_from, kick_time], then ramp linearly to rest over kick_ramp
+  RigidBody2 body(circle, [=](Real t) {
+    Pose2 p;
+    if (t >= kick_from && t < kick_time)
+      p.rate_rad_s = kick;
+    else if (t >= kick_time && t < kick_time + kick_ramp)
+      p.rate_rad_s = kick * (1 - (t - kick_time) / kick_ramp);
+    return p;
+  });
+  s.add_body(&body, true);
+  std::FILE *f = std::fopen(argv[1], "w");
+  if (!f) {
+    std::fprintf(stderr, "cannot write %s\n", argv[1]);
+    return 1;
+  }
+  std::fprintf(f, "t,wall_s,cd,cl\n");
+  long steps = 0;
+  while (s.time() < end) {
+    if (s.step(s.suggest_dt()) != StepStatus::kOk) {
+      std::fprintf(stderr, "the flow diverged at t = %g\n", s.time());
+      return 1;
+    }
+    ++steps;
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    // C = F / (1/2 rho U^2 D), rho = U = D = 1
+    std::fprintf(f, "%.6f,%.4f,%.6f,%.6f\n", s.time(), wall, 2 * s.loads(0).force[0],
+                 2 * s.loads(0).force[1]);
+  }
+  std::fclose(f);
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  std::printf("{\"cells\": %lld, \"steps\": %ld, \"wall_s\": %.2f, \"ns_per_cell_step\": %.2f, "
+              "\"ppd\": %g, \"threads\": %d}\n",
+              static_cast<long long>(s.grid().cells()), steps, wall,
+              wall * 1e9 / static_cast<double>(steps) / static_cast<double>(s.grid().cells()), ppd,
+              threads);
+  return 0;
+}

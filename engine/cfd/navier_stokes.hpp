@@ -1,0 +1,189 @@
+#pragma once
+// Incompressible Navier-Stokes on a periodic uniform Cartesian grid with immersed moving
+// bodies by volume penalization, in 2D and 3D (docs/CFD.md has the method, references and
+// error behaviour):
+//
+//   du/dt + div(u u) = -grad(p) / rho + nu lap(u) - chi/eta (u - u_s) - chi_sp/eta_sp (u - U_inf)
+//   div(u) = 0
+//
+// (Angot, Bruneau & Fabrie 1999, Numer. Math. 81:497; Kolomenskiy & Schneider 2009,
+// J. Comput. Phys. 228:5687; Engels et al. 2016, FLUSI, Comput. Phys. Commun. 202:1).
+// chi in [0, 1] is the bodies' mask, smoothed over +-eps about the surface (d = signed
+// distance): chi = 1/2 (1 - sin(pi d / (2 eps))) for |d| < eps; u_s the solid velocity; eta
+// [s] the permeability time; chi_sp the sponge layer along every domain edge, where the flow
+// relaxes to the far-field velocity U_inf(t) over eta_sp [s].
+//
+// Space: staggered (MAC) second-order central differences; advection in divergence form,
+// which conserves momentum exactly and kinetic energy for divergence-free u.
+// Time: three-stage SSP Runge-Kutta (Shu & Osher 1988, J. Comput. Phys. 77:439); in each
+// Euler sub-step the penalization and sponge terms are integrated implicitly (no time step
+// limit from eta), then the velocity is projected (exact discrete projection with the FFT
+// Poisson solver, cfd/poisson_fft.hpp). Time step: CFL on the advective speed and the
+// explicit viscous limit (suggest_dt()).
+//
+// Forces on each body are the reaction to the penalization forcing, summed over the RK
+// stages with their weights (1/6, 1/6, 2/3), plus the rate of change of the momentum of the
+// fluid inside the body's mask, rho d/dt int(chi u) (which a moving body has to accelerate and
+// the real body would not, and which holds what the projection leaves inside). This is the force
+// the discrete momentum balance implies exactly; control_volume_force() measures the same force
+// from the flow around the body instead.
+//
+// step() never throws and allocates nothing once the bodies' mask lists have reached their
+// size (the first step for rigid bodies); it reports divergence or NaN as a status.
+#include "cfd/bodies.hpp"
+#include "cfd/grid.hpp"
+#include "cfd/poisson_fft.hpp"
+
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace wb::cfd {
+
+template <int dim> struct FlowConfig {
+  IndexD<dim> cells{};                    // grid cells per direction
+  Real h_m = 0;                           // cell edge [m]
+  VecD<dim> origin_m = VecD<dim>::Zero(); // lower corner of the domain [m]
+  Real density_kg_m3 = 1;                 // fluid density [kg/m^3]
+  Real viscosity_m2_s = 0;                // kinematic viscosity nu [m^2/s]
+  // far-field velocity imposed in the sponge layer [m/s]; empty: still air (zero)
+  std::function<VecD<dim>(Real t)> far_field;
+  Real sponge_width_m = 0; // width of the layer along every domain edge [m]; 0: none
+  Real sponge_time_s = 0;  // relaxation time eta_sp there [s]; 0: 10 x the default time step
+  // penalization permeability time eta [s]; 0: min(0.01 h^2 / nu, 0.01 h / reference speed),
+  // a penalization boundary layer sqrt(nu eta) of h / 10 at most (below the grid's error)
+  Real penalty_time_s = 0;
+  Real mask_half_width_cells = 1; // smoothing half-width eps of the mask over h [-]
+  // where the smoothing band sits: chi = S(d + offset eps), S the band about 0; 1 puts the
+  // whole band inside the body, 0 centres it on the surface (docs/CFD.md "Mask")
+  Real mask_offset = 1;
+  Real cfl = 0.5;            // target dt (sum_a max |u_a|) / h [-]
+  Real viscous_number = 0.5; // target dt nu 2 dim / h^2 [-] (explicit limit about 1.25)
+  Real dt_max_s = std::numeric_limits<Real>::infinity();
+  // speed below which the time step is not lengthened further [m/s] (a run starting at rest)
+  Real reference_speed_m_s = 0;
+  int threads = 1;
+};
+
+// loads on one body in the last step, in the grid frame; per unit span in 2D
+template <int dim> struct BodyLoads {
+  VecD<dim> force = VecD<dim>::Zero();          // fluid on body [N/m in 2D, N in 3D]
+  VecD<dim> pressure_force = VecD<dim>::Zero(); // its pressure part, int p grad(chi) [same]
+  VecD<dim> viscous_force = VecD<dim>::Zero();  // the rest (shear and the mask's smoothing)
+  Vec3 moment = Vec3::Zero(); // about the body's reference point [N m/m in 2D: z only]
+  Real power_W = 0;           // power the body delivers to the fluid [W/m in 2D, W in 3D]
+};
+
+struct FlowDiagnostics {
+  Real time_s = 0;
+  Real dt_s = 0;
+  Real cfl = 0;                // dt sum_a max|u_a| / h [-]
+  Real max_divergence_1_s = 0; // max |div u| after the step [1/s]
+  Real max_speed_m_s = 0;      // max over faces of |u_a| [m/s]
+  Real kinetic_energy_J = 0;   // 1/2 rho int |u|^2 [J/m in 2D]
+  long steps = 0;
+};
+
+enum class StepStatus { kOk, kNonFinite, kDiverged };
+
+template <int dim> class FlowSolver {
+public:
+  explicit FlowSolver(FlowConfig<dim> config);
+  ~FlowSolver();
+  FlowSolver(const FlowSolver &) = delete;
+  FlowSolver &operator=(const FlowSolver &) = delete;
+
+  // adds a body the caller keeps alive; moving: its mask is rebuilt every stage
+  void add_body(Body<dim> *body, bool moving);
+  // sets u(x) [m/s] at time t [s] and projects it onto divergence-free fields
+  void set_velocity(const std::function<VecD<dim>(const VecD<dim> &)> &u, Real t = 0);
+
+  // time step from the CFL target, the viscous limit and dt_max [s]
+  Real suggest_dt() const;
+  // advances by dt [s]; on kNonFinite or kDiverged the fields are those of the failed step
+  StepStatus step(Real dt);
+
+  Real time() const { return time_; }
+  const Grid<dim> &grid() const { return grid_; }
+  const FlowConfig<dim> &config() const { return cfg_; }
+  const FlowDiagnostics &diagnostics() const { return diag_; }
+  std::size_t body_count() const { return bodies_.size(); }
+  const BodyLoads<dim> &loads(std::size_t body) const { return loads_[body]; }
+  Real penalty_time() const { return eta_; }
+  // the thinnest body whose mask reaches chi = 1 on its mid-line, 2 (1 + offset) eps [m]
+  // (4 h by default): thinner plates and chords are partly porous (docs/CFD.md "Mask")
+  Real min_solid_thickness() const { return 2 * (1 + cfg_.mask_offset) * eps_; }
+  Real sponge_time() const { return eta_sponge_; }
+
+  // padded fields: velocity component a at faces [m/s], pressure at centres [Pa] (the
+  // stage-weighted pressure of the last step), mask at faces of component a [-]
+  const Field &velocity(int a) const { return u_[static_cast<std::size_t>(a)]; }
+  const Field &pressure() const { return p_mean_; }
+  const Field &mask(int a) const { return chi_[static_cast<std::size_t>(a)]; }
+  const Field &mask_centres() const { return chi_c_; }
+
+  // 2D: vorticity dv/dx - du/dy at the cell corners (x + h, y + h of each cell's origin),
+  // n0 x n1 values row-major, into out [1/s]
+  void vorticity(std::vector<Real> &out) const;
+  // cell-centred velocity component a, n0 x ... values (dimension 0 fastest) [m/s]
+  void centred_velocity(int a, std::vector<Real> &out) const;
+  // mask at cell centres, n0 x ... values [-]
+  void centred_mask(std::vector<Real> &out) const;
+
+  // momentum balance of the fluid in the box [lo, hi] (snapped to cell faces) around a body:
+  // the force the fluid inside exerts on whatever it encloses, from the surface fluxes of
+  // momentum, pressure and viscous stress at the current fields, minus the change of the
+  // box's momentum since the previous call (first call: the flux part only) [N/m in 2D]
+  VecD<dim> control_volume_force(const VecD<dim> &lo, const VecD<dim> &hi);
+
+  // memory the solver will hold for a grid of that size [B]
+  static std::size_t estimate_bytes(const IndexD<dim> &cells);
+
+private:
+  struct PenaltyFace {
+    std::ptrdiff_t index;
+    Real chi;
+    Real us;
+    int body;
+  };
+
+  void build_masks(Real t, bool all);
+  void build_sponge();
+  void penalize(Real dt, Real t, Real weight); // implicit penalty and sponge on w
+  // w -= dt grad p with lap p = div w / dt, then u = a0 u0 + (1 - a0) w; p_mean += weight p
+  void project_combine(Real dt, Real weight, Real a0);
+  void measure(Real dt); // diagnostics
+  Real chi_of(Real d) const;
+
+  FlowConfig<dim> cfg_;
+  Grid<dim> grid_;
+  std::unique_ptr<PoissonFft<dim>> poisson_;
+  std::array<Field, dim> u_, u0_, w_, chi_;
+  Field p_, p_mean_, chi_c_;
+  std::vector<Body<dim> *> bodies_;
+  std::vector<bool> moving_;
+  std::array<std::vector<PenaltyFace>, dim> pen_;
+  // sponge profiles per component and dimension; x cells at each end that can be in it
+  std::array<std::array<std::vector<Real>, dim>, dim> sponge_;
+  int sponge_x_ends_ = 0;
+  std::vector<std::ptrdiff_t> centres_; // cells with chi_c > 0
+  std::vector<BodyLoads<dim>> loads_, stage_loads_;
+  // momentum, angular momentum and kinetic energy of the fluid inside each body's mask at the
+  // end of the step and the one before [N s/m, N m s/m, J/m in 2D] (BodyLoads as a container)
+  std::vector<BodyLoads<dim>> carry_, carry_prev_;
+  bool carry_started_ = false;
+  Real eta_ = 0, eta_sponge_ = 0, eps_ = 0;
+  Real time_ = 0;
+  Real body_speed_ = 0; // max |u_s| over the masks [m/s]
+  FlowDiagnostics diag_;
+  // control volume state
+  VecD<dim> cv_momentum_ = VecD<dim>::Zero();
+  Real cv_time_ = -1;
+};
+
+extern template class FlowSolver<2>;
+extern template class FlowSolver<3>;
+
+} // namespace wb::cfd

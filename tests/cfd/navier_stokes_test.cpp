@@ -1,0 +1,337 @@
+// The 2D Navier-Stokes solver (engine/cfd): exact projection, Taylor-Green decay and its
+// observed order of accuracy, momentum and energy budgets, immersed bodies (both force
+// measurements agree), the no-allocation step, and failure as a status (docs/CFD.md).
+// The per-step allocation count replaces the global operator new / delete for test_cfd
+// (tests/support/alloc_counter.hpp: this is the one file of the executable that includes it).
+#include "cfd/navier_stokes.hpp"
+
+#include "support/alloc_counter.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+namespace {
+
+using namespace wb;
+using namespace wb::cfd;
+
+FlowConfig<2> periodic_box(int n, Real nu) {
+  FlowConfig<2> c;
+  c.cells = {n, n};
+  c.h_m = 2 * kPi / n;
+  c.viscosity_m2_s = nu;
+  return c;
+}
+
+// 2D Taylor-Green vortex u = sin x cos y F(t), v = -cos x sin y F(t), F = exp(-2 nu t)
+// (VALIDATION.md "CFD"; an exact Navier-Stokes solution on [0, 2 pi]^2)
+VecD<2> taylor_green(const VecD<2> &x) {
+  return VecD<2>(std::sin(x[0]) * std::cos(x[1]), -std::cos(x[0]) * std::sin(x[1]));
+}
+
+// relative L2 error of the velocity against Taylor-Green at the solver's time
+Real taylor_green_error(const FlowSolver<2> &s, Real nu) {
+  const Real F = std::exp(-2 * nu * s.time());
+  Real e2 = 0, r2 = 0;
+  const auto &g = s.grid();
+  for (int a = 0; a < 2; ++a)
+    for (int j = 0; j < g.n(1); ++j)
+      for (int i = 0; i < g.n(0); ++i) {
+        const Real exact = F * taylor_green(g.face({i, j}, a))[a];
+        const Real v = s.velocity(a)[static_cast<std::size_t>(g.index({i, j}))];
+        e2 += (v - exact) * (v - exact);
+        r2 += exact * exact;
+      }
+  return std::sqrt(e2 / r2);
+}
+
+void run_to(FlowSolver<2> &s, Real t_end) {
+  while (s.time() < t_end - 1e-12) {
+    ASSERT_EQ(s.step(std::min(s.suggest_dt(), t_end - s.time())), StepStatus::kOk)
+        << "t = " << s.time();
+  }
+}
+
+TEST(Poisson, InvertsTheDiscreteLaplacianExactly) {
+  const Grid<2> g({24, 16}, 0.1, VecD<2>::Zero());
+  PoissonFft<2> poisson(g);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<Real> U(-1, 1);
+  std::vector<Real> rhs(static_cast<std::size_t>(g.cells()));
+  Real mean = 0;
+  for (auto &r : rhs)
+    mean += (r = U(rng));
+  mean /= static_cast<Real>(rhs.size());
+  for (auto &r : rhs)
+    r -= mean;
+  std::copy(rhs.begin(), rhs.end(), poisson.rhs());
+  Field phi(static_cast<std::size_t>(g.padded_size()));
+  poisson.solve_into(phi.data());
+  Real worst = 0;
+  for (int j = 0; j < 16; ++j)
+    for (int i = 0; i < 24; ++i) {
+      const auto p = g.index({i, j});
+      const auto q = static_cast<std::size_t>(p);
+      const Real lap = (phi[q + 1] + phi[q - 1] + phi[static_cast<std::size_t>(p + g.stride(1))] +
+                        phi[static_cast<std::size_t>(p - g.stride(1))] - 4 * phi[q]) /
+                       (0.1 * 0.1);
+      worst = std::max(worst, std::abs(lap - rhs[static_cast<std::size_t>(j * 24 + i)]));
+    }
+  EXPECT_LT(worst, 1e-10);
+}
+
+TEST(Projection, MakesAnyFieldDivergenceFree) {
+  FlowSolver<2> s(periodic_box(32, 0.01));
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<Real> U(-1, 1);
+  s.set_velocity([&](const VecD<2> &) { return VecD<2>(U(rng), U(rng)); });
+  EXPECT_LT(s.diagnostics().max_divergence_1_s, 1e-11);
+  EXPECT_GT(s.diagnostics().kinetic_energy_J, 1.0);
+}
+
+TEST(TaylorGreen, SecondOrderInSpaceAndTheL2ErrorAt64) {
+  const Real nu = 0.1, T = 1.0;
+  std::vector<Real> err;
+  for (const int n : {16, 32, 64}) {
+    FlowSolver<2> s(periodic_box(n, nu));
+    s.set_velocity(taylor_green);
+    run_to(s, T);
+    err.push_back(taylor_green_error(s, nu));
+    EXPECT_LT(s.diagnostics().max_divergence_1_s, 1e-10) << n;
+  }
+  const Real order1 = std::log2(err[0] / err[1]), order2 = std::log2(err[1] / err[2]);
+  RecordProperty("l2_error_64", std::to_string(err[2]));
+  EXPECT_NEAR(order1, 2.0, 0.1);
+  EXPECT_NEAR(order2, 2.0, 0.1);
+  // 64^2 at nu = 0.1, t = 1 (docs/CFD.md): 1.61e-4
+  EXPECT_LT(err[2], 2e-4);
+  EXPECT_GT(err[2], 1e-5); // a solver that returned the initial field scaled would not be here
+}
+
+TEST(TaylorGreen, KineticEnergyDecaysAsExpMinus4NuT) {
+  const Real nu = 0.05;
+  FlowSolver<2> s(periodic_box(48, nu));
+  s.set_velocity(taylor_green);
+  const Real e0 = s.diagnostics().kinetic_energy_J;
+  run_to(s, 2.0);
+  const Real ratio = s.diagnostics().kinetic_energy_J / e0;
+  EXPECT_NEAR(ratio / std::exp(-4 * nu * 2.0), 1.0, 2e-3);
+  // exact initial energy 1/2 int (u^2 + v^2) = pi^2 on [0, 2 pi]^2 (discrete: to 1e-12)
+  EXPECT_NEAR(e0, kPi * kPi, 1e-9);
+}
+
+TEST(Periodic, ConservesMomentumAndInviscidEnergyToRoundOff) {
+  FlowSolver<2> s(periodic_box(32, 1e-12));
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<Real> U(-1, 1);
+  // a smooth random field: a few Fourier modes
+  std::vector<std::array<Real, 4>> modes;
+  for (int k = 0; k < 6; ++k)
+    modes.push_back({U(rng), U(rng), std::round(3 * U(rng)), std::round(3 * U(rng))});
+  s.set_velocity([&](const VecD<2> &x) {
+    VecD<2> v(0.3, -0.2);
+    for (const auto &m : modes)
+      v += VecD<2>(m[0], m[1]) * std::sin(m[2] * x[0] + m[3] * x[1] + m[0]);
+    return v;
+  });
+  auto momentum = [&](int a) {
+    Real sum = 0;
+    const auto &g = s.grid();
+    for (int j = 0; j < g.n(1); ++j)
+      for (int i = 0; i < g.n(0); ++i)
+        sum += s.velocity(a)[static_cast<std::size_t>(g.index({i, j}))];
+    return sum;
+  };
+  const Real mx = momentum(0), my = momentum(1), e0 = s.diagnostics().kinetic_energy_J;
+  for (int k = 0; k < 40; ++k)
+    ASSERT_EQ(s.step(0.2 * s.suggest_dt()), StepStatus::kOk);
+  EXPECT_NEAR(momentum(0), mx, 1e-10 * std::abs(mx) + 1e-10);
+  EXPECT_NEAR(momentum(1), my, 1e-10 * std::abs(my) + 1e-10);
+  // the divergence form conserves energy in space; RK3 dissipates O(dt^4) per unit time
+  EXPECT_NEAR(s.diagnostics().kinetic_energy_J / e0, 1.0, 1e-4);
+}
+
+// a cylinder of diameter 1 in a free stream 1 at Re = 40 (steady wake), D/h = 10
+struct Cylinder {
+  FlowConfig<2> config(int ppd, Real re) {
+    FlowConfig<2> c;
+    c.h_m = 1.0 / ppd;
+    c.cells = {14 * ppd, 12 * ppd};
+    c.origin_m = VecD<2>(-4, -6);
+    c.viscosity_m2_s = 1.0 / re;
+    c.far_field = [](Real) { return VecD<2>(1, 0); };
+    c.sponge_width_m = 1.5;
+    c.reference_speed_m_s = 1;
+    return c;
+  }
+};
+
+TEST(CfdPhysics, CylinderPenalizationAndControlVolumeForcesAgreeAtRe40) {
+  FlowSolver<2> s(Cylinder{}.config(10, 40));
+  Shape2 circle;
+  circle.a = 0.5;
+  RigidBody2 body(circle, fixed_motion(Eigen::Vector2d::Zero()));
+  s.add_body(&body, false);
+  Real cd = 0, cd_cv = 0, cl = 0, cd_p = 0;
+  int samples = 0;
+  while (s.time() < 25) {
+    ASSERT_EQ(s.step(s.suggest_dt()), StepStatus::kOk);
+    const VecD<2> F = s.control_volume_force(VecD<2>(-1.5, -1.5), VecD<2>(2, 1.5));
+    if (s.time() > 20) {
+      cd += 2 * s.loads(0).force[0]; // C_D = F / (1/2 rho U^2 D)
+      cl += 2 * s.loads(0).force[1];
+      cd_cv += 2 * F[0];
+      cd_p += 2 * s.loads(0).pressure_force[0];
+      ++samples;
+    }
+  }
+  cd /= samples;
+  cd_cv /= samples;
+  cl /= samples;
+  cd_p /= samples;
+  RecordProperty("cd", std::to_string(cd));
+  RecordProperty("cd_control_volume", std::to_string(cd_cv));
+  std::printf("Re 40, D/h 10: C_D %.4f (control volume %.4f), C_L %.2e, C_D pressure %.4f\n", cd,
+              cd_cv, cl, cd_p);
+  // Re = 40: C_D 1.51-1.62 (Tritton 1959; Dennis & Chang 1970 1.52); a D/h = 10 mask is
+  // about 10 % high (docs/CFD.md), so this is a plausibility band, not the validation
+  EXPECT_GT(cd, 1.45);
+  EXPECT_LT(cd, 1.9);
+  EXPECT_NEAR(cd_cv / cd, 1.0, 0.01);
+  EXPECT_NEAR(cl, 0.0, 0.01); // steady symmetric wake
+  EXPECT_GT(cd_p / cd, 0.5);  // pressure drag is the larger part at Re = 40 (about 2/3)
+  EXPECT_LT(cd_p / cd, 0.85);
+  // under the adaptive time step the force of the steady wake is smooth from step to step
+  const Real before = s.loads(0).force[0];
+  ASSERT_EQ(s.step(s.suggest_dt()), StepStatus::kOk);
+  EXPECT_NEAR(s.loads(0).force[0] / before, 1.0, 1e-3);
+  // the flow inside the body follows it
+  EXPECT_LT(std::abs(s.velocity(
+                0)[static_cast<std::size_t>(s.grid().index(s.grid().cell_of(VecD<2>(0, 0))))]),
+            0.02);
+}
+
+TEST(MovingBody, ForceOfAnAcceleratingCylinderInStillFluidIsItsAddedMass) {
+  // a circle accelerated from rest in still fluid: F = -(m_a + m_f) a at first, where the
+  // added mass m_a = rho pi R^2 and the displaced fluid mass rho pi R^2 (the fluid inside is
+  // carried with it and removed by the inside-momentum correction)
+  FlowConfig<2> c;
+  c.h_m = 1.0 / 16;
+  c.cells = {128, 128};
+  c.origin_m = VecD<2>(-4, -4);
+  c.viscosity_m2_s = 1e-3;
+  c.sponge_width_m = 0.5;
+  c.reference_speed_m_s = 0.2;
+  FlowSolver<2> s(c);
+  const Real accel = 1.0; // [m/s^2], for t < 0.2
+  Shape2 circle;
+  circle.a = 0.5;
+  RigidBody2 body(circle, [=](Real t) {
+    Pose2 p;
+    p.centre = Eigen::Vector2d(0.5 * accel * t * t, 0);
+    p.velocity = Eigen::Vector2d(accel * t, 0);
+    return p;
+  });
+  s.add_body(&body, true);
+  Real fsum = 0;
+  int n = 0;
+  while (s.time() < 0.2) {
+    ASSERT_EQ(s.step(std::min(s.suggest_dt(), 0.005)), StepStatus::kOk);
+    if (s.time() > 0.05) {
+      fsum += s.loads(0).force[0];
+      ++n;
+    }
+  }
+  const Real added = kPi * 0.25; // rho pi R^2 [kg/m]
+  // potential flow: -m_a a; the smoothed mask adds about a cell to the radius
+  EXPECT_NEAR(fsum / n / (-added * accel), 1.0, 0.25);
+  // and the body does work on the fluid: power = -F u > 0
+  EXPECT_GT(s.loads(0).power_W, 0);
+}
+
+TEST(Step, AllocatesNothingAfterWarmUp) {
+  FlowSolver<2> s(Cylinder{}.config(8, 100));
+  Shape2 plate;
+  plate.kind = Shape2::Kind::kPlate;
+  plate.a = 1;
+  plate.b = 0.1;
+  plate.pivot = 0.25;
+  RigidBody2 body(plate, [](Real t) {
+    Pose2 p;
+    p.angle_rad = 0.3 * std::sin(2 * t);
+    p.rate_rad_s = 0.6 * std::cos(2 * t);
+    return p;
+  });
+  s.add_body(&body, true);
+  for (int k = 0; k < 3; ++k)
+    ASSERT_EQ(s.step(s.suggest_dt()), StepStatus::kOk);
+  wbtest::AllocationCounter count;
+  for (int k = 0; k < 5; ++k)
+    ASSERT_EQ(s.step(s.suggest_dt()), StepStatus::kOk);
+  EXPECT_EQ(count.stop(), 0);
+}
+
+TEST(Step, ReportsDivergenceAsAStatus) {
+  FlowSolver<2> s(periodic_box(32, 1e-6));
+  s.set_velocity(taylor_green);
+  StepStatus st = StepStatus::kOk;
+  for (int k = 0; k < 200 && st == StepStatus::kOk; ++k)
+    st = s.step(50 * s.suggest_dt()); // far beyond the CFL limit
+  EXPECT_NE(st, StepStatus::kOk);
+}
+
+TEST(Diagnostics, CflFollowsTheTimeStep) {
+  FlowSolver<2> s(periodic_box(32, 0.01));
+  s.set_velocity(taylor_green);
+  ASSERT_EQ(s.step(s.suggest_dt()), StepStatus::kOk);
+  EXPECT_NEAR(s.diagnostics().cfl, 0.5, 0.05);
+  EXPECT_GT(s.diagnostics().dt_s, 0);
+  EXPECT_EQ(s.diagnostics().steps, 1);
+}
+
+} // namespace
+
+namespace {
+
+// the same code in 3D: the Taylor-Green vortex extruded along z is an exact solution there
+TEST(TaylorGreen3D, SecondOrderInSpace) {
+  const Real nu = 0.1, T = 0.5;
+  std::vector<Real> err;
+  for (const int n : {12, 24}) {
+    wb::cfd::FlowConfig<3> c;
+    c.cells = {n, n, n};
+    c.h_m = 2 * wb::kPi / n;
+    c.viscosity_m2_s = nu;
+    wb::cfd::FlowSolver<3> s(c);
+    s.set_velocity([](const wb::cfd::VecD<3> &x) {
+      return wb::cfd::VecD<3>(std::sin(x[0]) * std::cos(x[1]), -std::cos(x[0]) * std::sin(x[1]),
+                              0.0);
+    });
+    while (s.time() < T - 1e-12)
+      ASSERT_EQ(s.step(std::min(s.suggest_dt(), T - s.time())), wb::cfd::StepStatus::kOk);
+    const Real F = std::exp(-2 * nu * s.time());
+    Real e2 = 0, r2 = 0;
+    const auto &g = s.grid();
+    for (int a = 0; a < 3; ++a)
+      for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+          for (int i = 0; i < n; ++i) {
+            const auto x = g.face({i, j, k}, a);
+            const Real exact = a == 0   ? F * std::sin(x[0]) * std::cos(x[1])
+                               : a == 1 ? -F * std::cos(x[0]) * std::sin(x[1])
+                                        : 0.0;
+            const Real v = s.velocity(a)[static_cast<std::size_t>(g.index({i, j, k}))];
+            e2 += (v - exact) * (v - exact);
+            r2 += exact * exact;
+          }
+    err.push_back(std::sqrt(e2 / r2));
+    EXPECT_LT(s.diagnostics().max_divergence_1_s, 1e-10);
+  }
+  EXPECT_NEAR(std::log2(err[0] / err[1]), 2.0, 0.15);
+}
+
+} // namespace
