@@ -89,9 +89,11 @@ Real shape_extent(const Shape2 &s) {
     return s.a;
   case Shape2::Kind::kEllipse:
     return std::max(s.a, s.b);
+  // the plate's rounded ends lie within its chord; the NACA section's half thickness is b a / 2
   case Shape2::Kind::kPlate:
+    return std::max(s.pivot, s.a - s.pivot);
   case Shape2::Kind::kNaca:
-    return std::max(s.pivot, s.a - s.pivot) + s.b * s.a;
+    return std::max(s.pivot, s.a - s.pivot) + 0.5 * s.b * s.a;
   }
   return s.a;
 }

@@ -1,5 +1,6 @@
 #pragma once
-// Saved flow fields: a compact little-endian binary file with a 96-byte header, read back by
+// Saved flow fields: a compact binary file in the host's byte order (little-endian on x86-64,
+// the only target so far) with a 96-byte header, read back by
 // read_fields() (and by the plots of report/). Layout (docs/CFD.md "Field files"):
 //   bytes  0..7   magic "WBFIELD1"
 //   8..11  uint32 dim (2 or 3)      12..15 uint32 number of fields F

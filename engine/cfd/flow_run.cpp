@@ -20,7 +20,8 @@ FlowEstimate estimate_flow(const FlowConfig<dim> &c, Real duration_s, Real max_s
     cells *= c.cells[static_cast<std::size_t>(d)];
   e.steps = std::ceil(duration_s / dt);
   e.cell_steps = e.steps * cells;
-  e.seconds = e.cell_steps * kNsPerCellStep * 1e-9 / std::max(1, c.threads);
+  e.seconds =
+      e.cell_steps * kNsPerCellStep * 1e-9 / (1 + kThreadGain * (std::max(1, c.threads) - 1));
   return e;
 }
 
@@ -76,6 +77,10 @@ template <int dim> FlowRunResult<dim> run_flow(FlowSolver<dim> &s, const FlowRun
       r.reason = st == StepStatus::kNonFinite
                      ? fmt("the flow became non-finite (NaN or infinite velocity) in the step "
                            "from t = %.6g s (dt %.3g s)",
+                           t_before, dt)
+                 : st == StepStatus::kInvalidStep
+                     ? fmt("the time step at t = %.6g s is not positive and finite (dt %.3g s: "
+                           "no speed and no viscosity bound it)",
                            t_before, dt)
                      : fmt("the flow diverged in the step from t = %.6g s: CFL number %.3g",
                            t_before, d.cfl);

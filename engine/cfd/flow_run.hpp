@@ -15,15 +15,18 @@
 
 namespace wb::cfd {
 
-// cost of one cell and time step on one core, measured by bench/bench_cfd.cpp at 512^2
-// (docs/PERFORMANCE.md "CFD"); the time estimate scales it by the thread count
-inline constexpr Real kNsPerCellStep = 60;
+// cost of one cell and time step on one core for the time estimate: the slowest measured by
+// bench/bench_cfd.cpp (99 ns at 1024^2; 66 at 512^2, 46 at 256^2; docs/PERFORMANCE.md "CFD"),
+// so that a limit refuses rather than admits a run it cannot finish; each further thread adds
+// kThreadGain of a core (measured 0.5 at 256^2, 1.0-1.3 at 512^2 and above)
+inline constexpr Real kNsPerCellStep = 100;
+inline constexpr Real kThreadGain = 0.8;
 
 struct FlowEstimate {
   std::size_t bytes = 0; // solver memory [B]
   Real steps = 0;        // time steps to the end [-]
   Real cell_steps = 0;   // cells x steps [-]
-  Real seconds = 0;      // wall time at kNsPerCellStep [s]
+  Real seconds = 0;      // wall time at kNsPerCellStep and kThreadGain [s]
 };
 // max_speed [m/s]: the fastest flow speed expected (free stream, wing speed, 1.5x for the
 // flow around them); the time step follows the solver's own rule

@@ -98,8 +98,10 @@ public:
   IndexD<dim> cell_of(const VecD<dim> &x) const {
     IndexD<dim> i{};
     for (int d = 0; d < dim; ++d) {
-      const auto k = static_cast<int>(std::floor((x[d] - origin_[d]) / h_));
-      i[static_cast<std::size_t>(d)] = std::clamp(k, 0, n(d) - 1);
+      // clamped in floating point first: NaN and huge coordinates map to the edge cells
+      const Real k = std::floor((x[d] - origin_[d]) / h_);
+      const Real kc = std::isnan(k) ? 0.0 : std::clamp(k, 0.0, static_cast<Real>(n(d) - 1));
+      i[static_cast<std::size_t>(d)] = static_cast<int>(kc);
     }
     return i;
   }

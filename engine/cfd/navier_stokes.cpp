@@ -87,6 +87,7 @@ void advect_diffuse(const Grid<dim> &g, const std::array<Field, dim> &uf,
 template <int dim>
 FlowSolver<dim>::FlowSolver(FlowConfig<dim> config)
     : cfg_(std::move(config)), grid_(cfg_.cells, cfg_.h_m, cfg_.origin_m) {
+  cfg_.threads = std::max(1, cfg_.threads);
   const auto n = static_cast<std::size_t>(grid_.padded_size());
   for (int a = 0; a < dim; ++a) {
     const auto k = static_cast<std::size_t>(a);
@@ -436,6 +437,8 @@ template <int dim> void FlowSolver<dim>::measure(Real dt) {
 }
 
 template <int dim> StepStatus FlowSolver<dim>::step(Real dt) {
+  if (!(dt > 0) || !std::isfinite(dt))
+    return StepStatus::kInvalidStep;
   // Shu-Osher SSP-RK3: stage times t + c dt, combination u = a0 u0 + (1 - a0) w, and the
   // stages' weights in the step's momentum change (the Butcher b)
   static constexpr Real c[3] = {0, 1, 0.5};
@@ -463,6 +466,10 @@ template <int dim> StepStatus FlowSolver<dim>::step(Real dt) {
   }
   time_ += dt;
   ++diag_.steps;
+  // moving bodies: the mask at the step's end time, for the inside fluid, the pressure part
+  // and the saved mask (the last stage built it at t + dt / 2)
+  if (any_moving)
+    build_masks(time_, false);
   for (auto &f : u_)
     grid_.fill_ghosts(f.data());
   grid_.fill_ghosts(p_mean_.data());
@@ -496,7 +503,8 @@ template <int dim> StepStatus FlowSolver<dim>::step(Real dt) {
         const Real dchi =
             (chi_c_[static_cast<std::size_t>(f + sa)] - chi_c_[static_cast<std::size_t>(f)]) *
             inv_h;
-        stage_loads_[owner].pressure_force[a] += pf * dchi * dv;
+        // p is the kinematic pressure p / rho [m^2/s^2]
+        stage_loads_[owner].pressure_force[a] += cfg_.density_kg_m3 * pf * dchi * dv;
       }
     }
   }
@@ -668,7 +676,7 @@ VecD<dim> FlowSolver<dim>::control_volume_force(const VecD<dim> &lo_x, const Vec
             const Real dudn =
                 (ub[static_cast<std::size_t>(Q + sb)] - ub[static_cast<std::size_t>(Q - sb)]) /
                 (2 * h);
-            f = rho * un * un + pf - 2 * mu * dudn;
+            f = rho * (un * un + pf) - 2 * mu * dudn; // pf: kinematic pressure
           } else {
             const int ia = i[static_cast<std::size_t>(a)];
             if (ia == r_lo[static_cast<std::size_t>(a)] || ia == r_hi[static_cast<std::size_t>(a)])
@@ -687,8 +695,14 @@ VecD<dim> FlowSolver<dim>::control_volume_force(const VecD<dim> &lo_x, const Vec
   VecD<dim> force = -flux;
   // the fluid inside moving bodies is part of the box but not of the flow around them
   VecD<dim> inside = VecD<dim>::Zero();
-  for (std::size_t b = 0; b < bodies_.size(); ++b)
-    inside += carry_[b].force; // the fluid inside the masks at the end of the step
+  for (std::size_t b = 0; b < bodies_.size(); ++b) { // the fluid inside the masks in the box
+    const VecD<dim> ref = bodies_[b]->reference_point();
+    bool in = true;
+    for (int d = 0; d < dim; ++d)
+      in = in && ref[d] > lo_x[d] && ref[d] < hi_x[d];
+    if (in)
+      inside += carry_[b].force;
+  }
   if (cv_time_ >= 0 && time_ > cv_time_)
     force -= ((momentum - inside) - cv_momentum_) / (time_ - cv_time_);
   cv_momentum_ = momentum - inside;

@@ -51,7 +51,9 @@ template <int dim> struct FlowConfig {
   // far-field velocity imposed in the sponge layer [m/s]; empty: still air (zero)
   std::function<VecD<dim>(Real t)> far_field;
   Real sponge_width_m = 0; // width of the layer along every domain edge [m]; 0: none
-  Real sponge_time_s = 0;  // relaxation time eta_sp there [s]; 0: 10 x the default time step
+  // relaxation time eta_sp there [s]; 0: 0.1 w / U with U the larger of the reference and the
+  // far-field speed, or 0.01 w^2 / nu when both are zero
+  Real sponge_time_s = 0;
   // penalization permeability time eta [s]; 0: min(0.01 h^2 / nu, 0.01 h / reference speed),
   // a penalization boundary layer sqrt(nu eta) of h / 10 at most (below the grid's error)
   Real penalty_time_s = 0;
@@ -86,7 +88,8 @@ struct FlowDiagnostics {
   long steps = 0;
 };
 
-enum class StepStatus { kOk, kNonFinite, kDiverged };
+// kInvalidStep: dt not positive and finite (nothing was done)
+enum class StepStatus { kOk, kNonFinite, kDiverged, kInvalidStep };
 
 template <int dim> class FlowSolver {
 public:
@@ -117,8 +120,8 @@ public:
   Real min_solid_thickness() const { return 2 * (1 + cfg_.mask_offset) * eps_; }
   Real sponge_time() const { return eta_sponge_; }
 
-  // padded fields: velocity component a at faces [m/s], pressure at centres [Pa] (the
-  // stage-weighted pressure of the last step), mask at faces of component a [-]
+  // padded fields: velocity component a at faces [m/s], kinematic pressure p / rho at centres
+  // [m^2/s^2] (the stage-weighted pressure of the last step), mask at faces of component a [-]
   const Field &velocity(int a) const { return u_[static_cast<std::size_t>(a)]; }
   const Field &pressure() const { return p_mean_; }
   const Field &mask(int a) const { return chi_[static_cast<std::size_t>(a)]; }

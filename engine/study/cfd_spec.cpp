@@ -2,6 +2,7 @@
 // fluid, the bodies with their shapes and prescribed motions, checked for what the solver
 // cannot resolve (a body in the sponge layer or outside the domain, too few cells across a
 // body) with the spec's pointers. What each member means is in the schema's descriptions.
+#include "cfd/flow_run.hpp"
 #include "core/text.hpp"
 #include "study/cfd_run.hpp"
 #include "study/spec_reader.hpp"
@@ -139,6 +140,8 @@ CfdMotion read_motion(Reader &rd, const std::string &p) {
   } else if (type == "rotation_pulse") {
     m.type = CfdMotion::Type::kRotationPulse;
     m.rate_rad_s = rd.num(p + "/rate_rad_s");
+    if (!(std::abs(m.rate_rad_s) <= 1e6))
+      rd.fail(p + "/rate_rad_s", "must be a rotation rate of at most 1e6 rad/s in magnitude");
     m.start_s = rd.num_or(p + "/start_s", 0);
     m.end_s = rd.num(p + "/end_s");
     if (!(m.start_s >= 0))
@@ -244,9 +247,11 @@ void read_cfd(Reader &rd, RunConfig &cfg) {
         cc.reference_speed_m_s * cc.reference_length_m / std::max(cc.flow.viscosity_m2_s, 1e-300);
   }
   Real u = cc.reference_speed_m_s, v = 0;
-  if (pair_of(rd, c + "/far_field_m_s", u, v, false))
+  if (pair_of(rd, c + "/far_field_m_s", u, v, false)) {
     cc.far_field_m_s = Eigen::Vector2d(u, v);
-  else
+    if (!(cc.far_field_m_s.norm() <= 1e6))
+      rd.fail(c + "/far_field_m_s", "the far-field speed must be at most 1e6 m/s");
+  } else
     cc.far_field_m_s = Eigen::Vector2d(cc.reference_speed_m_s, 0);
   const Eigen::Vector2d uinf = cc.far_field_m_s;
   cc.flow.far_field = [uinf](Real) { return uinf; };
@@ -368,7 +373,16 @@ void read_cfd(Reader &rd, RunConfig &cfg) {
   cc.sample_interval_s = rd.num_or(c + "/sample_interval_s", cc.duration_s / 2000);
   if (!(cc.sample_interval_s >= 0))
     rd.fail(c + "/sample_interval_s", "must not be negative (0: every time step)");
-  else if (cc.sample_interval_s > 0 && cc.duration_s / cc.sample_interval_s > kMaxRows)
+  else if (cc.sample_interval_s == 0) {
+    // every time step: bounded by the estimated steps
+    const Real steps =
+        cfd::estimate_flow(cc.flow, cc.duration_s, 1.5 * cc.flow.reference_speed_m_s).steps;
+    if (steps > kMaxRows)
+      rd.fail(c + "/sample_interval_s",
+              "0 (every step) gives about " + fmt(steps) +
+                  " time-series rows; at most 1e5 (an interval of at least " +
+                  fmt(cc.duration_s / kMaxRows) + " s)");
+  } else if (cc.duration_s / cc.sample_interval_s > kMaxRows)
     rd.fail(c + "/sample_interval_s",
             "gives " + fmt(cc.duration_s / cc.sample_interval_s) +
                 " time-series rows; at most 1e5 (an interval of at least " +

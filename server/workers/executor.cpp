@@ -4,6 +4,7 @@
 #include "study/run.hpp"
 #include "study/spec.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -168,8 +169,10 @@ Outcome run_in_child(const queue::Claim &claim, RunContext &ctx, const ChildOpti
   // everything the child needs is prepared before fork: only async-signal-safe calls after
   const std::string engine = opt.engine.string(), spec_path = (dir / "spec.json").string(),
                     out_dir = (dir / "out").string(), log_path = (dir / "engine.log").string();
-  // a CFD run may hold as much as the child's address space allows
-  const std::string memory_mb = std::to_string(opt.memory_limit_bytes >> 20);
+  // a CFD run may hold as much as the child's address space allows (capped where the command
+  // line's range ends: an unlimited address space, as sanitizer builds use, is 2^29 MiB)
+  const std::string memory_mb =
+      std::to_string(std::min<std::size_t>(opt.memory_limit_bytes >> 20, std::size_t(1) << 29));
   const char *argv[] = {
       engine.c_str(),  "run", spec_path.c_str(), "--out",           out_dir.c_str(), "--quiet",
       "--progress-fd", "3",   "--max-memory-mb", memory_mb.c_str(), nullptr};

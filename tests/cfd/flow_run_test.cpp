@@ -111,7 +111,7 @@ TEST(FlowRun, EstimateFollowsTheTimeStepRule) {
   EXPECT_EQ(e.bytes, FlowSolver<2>::estimate_bytes({512, 256}));
   EXPECT_GT(e.bytes, 512u * 256 * 13 * 8);
   c.threads = 2;
-  EXPECT_NEAR(estimate_flow(c, 10.0, 1.5).seconds, e.seconds / 2, 1e-9);
+  EXPECT_NEAR(estimate_flow(c, 10.0, 1.5).seconds, e.seconds / (1 + kThreadGain), 1e-9);
 }
 
 } // namespace

@@ -9,8 +9,10 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -332,6 +334,56 @@ TEST(TaylorGreen3D, SecondOrderInSpace) {
     EXPECT_LT(s.diagnostics().max_divergence_1_s, 1e-10);
   }
   EXPECT_NEAR(std::log2(err[0] / err[1]), 2.0, 0.15);
+}
+
+} // namespace
+
+namespace {
+
+// forces, their pressure part and the control-volume balance scale with the density: the
+// solver's pressure is kinematic (p / rho), and every force multiplies it back
+TEST(Density, ForcesAndTheirPressurePartScaleWithRho) {
+  std::array<wb::cfd::VecD<2>, 2> force{}, pressure{}, cv{};
+  const std::array<wb::Real, 2> rho{1.0, 1.225};
+  for (std::size_t k = 0; k < 2; ++k) {
+    wb::cfd::FlowConfig<2> c;
+    c.h_m = 1.0 / 8;
+    c.cells = {64, 48};
+    c.origin_m = wb::cfd::VecD<2>(-3, -3);
+    c.viscosity_m2_s = 0.02;
+    c.density_kg_m3 = rho[k];
+    c.far_field = [](wb::Real) { return wb::cfd::VecD<2>(1, 0); };
+    c.sponge_width_m = 1;
+    c.reference_speed_m_s = 1;
+    wb::cfd::FlowSolver<2> s(c);
+    wb::cfd::Shape2 circle;
+    circle.a = 0.5;
+    wb::cfd::RigidBody2 body(circle, wb::cfd::fixed_motion(Eigen::Vector2d::Zero()));
+    s.add_body(&body, false);
+    for (int n = 0; n < 30; ++n) {
+      ASSERT_EQ(s.step(0.02), wb::cfd::StepStatus::kOk);
+      cv[k] = s.control_volume_force(wb::cfd::VecD<2>(-1.5, -1.5), wb::cfd::VecD<2>(1.5, 1.5));
+    }
+    force[k] = s.loads(0).force;
+    pressure[k] = s.loads(0).pressure_force;
+  }
+  EXPECT_NEAR(force[1].x() / force[0].x(), 1.225, 1e-9);
+  EXPECT_NEAR(pressure[1].x() / pressure[0].x(), 1.225, 1e-9);
+  EXPECT_NEAR(cv[1].x() / cv[0].x(), 1.225, 1e-9);
+  EXPECT_GT(pressure[0].x(), 0);
+}
+
+TEST(Step, RefusesATimeStepThatIsNotPositiveAndFinite) {
+  wb::cfd::FlowConfig<2> c;
+  c.cells = {16, 16};
+  c.h_m = 0.1;
+  c.viscosity_m2_s = 0.01;
+  wb::cfd::FlowSolver<2> s(c);
+  EXPECT_EQ(s.step(0.0), wb::cfd::StepStatus::kInvalidStep);
+  EXPECT_EQ(s.step(-1e-3), wb::cfd::StepStatus::kInvalidStep);
+  EXPECT_EQ(s.step(std::numeric_limits<wb::Real>::infinity()), wb::cfd::StepStatus::kInvalidStep);
+  EXPECT_EQ(s.time(), 0.0);
+  EXPECT_EQ(s.diagnostics().steps, 0);
 }
 
 } // namespace
