@@ -46,6 +46,25 @@ std::map<std::string, Column> columns_of(const Json &result) {
   return out;
 }
 
+// the unit shared by the quantities of one plot; throws with the pointer of a missing column or
+// of the first quantity in another unit
+std::string common_unit(const std::map<std::string, Column> &cols,
+                        const std::vector<std::string> &qs) {
+  std::string unit;
+  for (std::size_t i = 0; i < qs.size(); ++i) {
+    const auto it = cols.find(qs[i]);
+    if (it == cols.end())
+      bad("/quantities/" + std::to_string(i), "no time series column '" + qs[i] + "'");
+    if (i == 0)
+      unit = it->second.unit;
+    else if (it->second.unit != unit)
+      bad("/quantities/" + std::to_string(i), "'" + qs[i] + "' is in " + it->second.unit +
+                                                  ", the plot's first quantity in " + unit +
+                                                  "; one plot shows one unit");
+  }
+  return unit;
+}
+
 std::vector<double> numbers(const Json &arr) {
   std::vector<double> v;
   v.reserve(arr.size());
@@ -228,18 +247,7 @@ Figure cycle_figure(const Json &result, const Kind &kind, const PlotOptions &opt
   if (qs.empty())
     bad("/time_series", "the result has no time series columns for the " + std::string(kind.name) +
                             " plot (output.time_series off?)");
-  std::string unit;
-  for (std::size_t i = 0; i < qs.size(); ++i) {
-    const auto it = cols.find(qs[i]);
-    if (it == cols.end())
-      bad("/quantities/" + std::to_string(i), "no time series column '" + qs[i] + "'");
-    if (i == 0)
-      unit = it->second.unit;
-    else if (it->second.unit != unit)
-      bad("/quantities/" + std::to_string(i), "'" + qs[i] + "' is in " + it->second.unit +
-                                                  ", the plot's first quantity in " + unit +
-                                                  "; one plot shows one unit");
-  }
+  const std::string unit = common_unit(cols, qs);
   const auto t_col = cols.find("t_s");
   if (t_col == cols.end())
     bad("/time_series/columns/t_s", "the time series has no time column t_s");
@@ -1020,18 +1028,7 @@ Figure response_figure(const Json &result, const Json &an, const ResponseKind &k
   if (qs.empty())
     bad("/time_series", "the result has no time series columns for the " + std::string(k.name) +
                             " plot (output.time_series off?)");
-  std::string unit;
-  for (std::size_t i = 0; i < qs.size(); ++i) {
-    const auto it = cols.find(qs[i]);
-    if (it == cols.end())
-      bad("/quantities/" + std::to_string(i), "no time series column '" + qs[i] + "'");
-    if (i == 0)
-      unit = it->second.unit;
-    else if (it->second.unit != unit)
-      bad("/quantities/" + std::to_string(i), "'" + qs[i] + "' is in " + it->second.unit +
-                                                  ", the plot's first quantity in " + unit +
-                                                  "; one plot shows one unit");
-  }
+  const std::string unit = common_unit(cols, qs);
   // time in wingbeats: the cycle column, or t_s times the frequency; else seconds
   std::vector<double> x;
   std::string x_label = "time (wingbeats)";
@@ -1203,18 +1200,7 @@ Figure cfd_force_figure(const Json &result, const Json &an, const PlotOptions &o
       opt.quantities.empty() ? cfd_coefficient_columns(cols) : opt.quantities;
   if (qs.empty())
     bad("/time_series", "the result has no force-coefficient columns (output.time_series off?)");
-  std::string unit;
-  for (std::size_t i = 0; i < qs.size(); ++i) {
-    const auto it = cols.find(qs[i]);
-    if (it == cols.end())
-      bad("/quantities/" + std::to_string(i), "no time series column '" + qs[i] + "'");
-    if (i == 0)
-      unit = it->second.unit;
-    else if (it->second.unit != unit)
-      bad("/quantities/" + std::to_string(i), "'" + qs[i] + "' is in " + it->second.unit +
-                                                  ", the plot's first quantity in " + unit +
-                                                  "; one plot shows one unit");
-  }
+  const std::string unit = common_unit(cols, qs);
   const auto t = cols.find("t_s");
   if (t == cols.end())
     bad("/time_series/columns/t_s", "the time series has no time column t_s");
