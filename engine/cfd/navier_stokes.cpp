@@ -18,6 +18,27 @@ template <int dim> Vec3 cross3(const VecD<dim> &r, const VecD<dim> &f) {
     return Vec3(r[0], r[1], r[2]).cross(Vec3(f[0], f[1], f[2]));
 }
 
+// calls f(i) for every index tuple with a <= i <= b (inclusive, per dimension), dimension 0
+// fastest; nothing when a range is empty
+template <int dim, class F> void for_each_index(const IndexD<dim> &a, const IndexD<dim> &b, F &&f) {
+  for (int d = 0; d < dim; ++d)
+    if (a[static_cast<std::size_t>(d)] > b[static_cast<std::size_t>(d)])
+      return;
+  IndexD<dim> i = a;
+  while (true) {
+    f(i);
+    int d = 0;
+    for (; d < dim; ++d) {
+      auto &k = i[static_cast<std::size_t>(d)];
+      if (++k <= b[static_cast<std::size_t>(d)])
+        break;
+      k = a[static_cast<std::size_t>(d)];
+    }
+    if (d == dim)
+      return;
+  }
+}
+
 // interior index tuple of padded linear index p
 template <int dim> IndexD<dim> cell_index(const Grid<dim> &g, Idx p) {
   IndexD<dim> i{};
@@ -190,9 +211,7 @@ template <int dim> void FlowSolver<dim>::build_masks(Real t, bool all) {
       bodies_[b]->move_to(t);
     const Box<dim> box = bodies_[b]->bounds(eps_ * (1 + std::abs(cfg_.mask_offset)) + grid_.h());
     IndexD<dim> lo = grid_.cell_of(box.lo), hi = grid_.cell_of(box.hi);
-    // odometer over the cells of the box
-    IndexD<dim> i = lo;
-    while (true) {
+    for_each_index<dim>(lo, hi, [&](const IndexD<dim> &i) {
       const Idx p = grid_.index(i);
       {
         const Real d = bodies_[b]->signed_distance(grid_.centre(i));
@@ -222,16 +241,7 @@ template <int dim> void FlowSolver<dim>::build_masks(Real t, bool all) {
         field[static_cast<std::size_t>(p)] = chi;
         body_speed_ = std::max(body_speed_, std::abs(us));
       }
-      int d = 0;
-      for (; d < dim; ++d) {
-        auto &k = i[static_cast<std::size_t>(d)];
-        if (++k <= hi[static_cast<std::size_t>(d)])
-          break;
-        k = lo[static_cast<std::size_t>(d)];
-      }
-      if (d == dim)
-        break;
-    }
+    });
   }
   // room for a moving body's mask to change size without reallocating every few steps
   // (grown to twice the size whenever less than a quarter is left)
@@ -612,24 +622,6 @@ VecD<dim> FlowSolver<dim>::control_volume_force(const VecD<dim> &lo_x, const Vec
   const Real rho = cfg_.density_kg_m3, mu = rho * cfg_.viscosity_m2_s;
   const Real h = grid_.h(), dv = grid_.cell_volume(), ds = dv / h;
   // iterate over index tuples with per-dimension inclusive ranges
-  auto for_range = [](IndexD<dim> a, IndexD<dim> b, auto &&f) {
-    for (int d = 0; d < dim; ++d)
-      if (a[static_cast<std::size_t>(d)] > b[static_cast<std::size_t>(d)])
-        return;
-    IndexD<dim> i = a;
-    while (true) {
-      f(i);
-      int d = 0;
-      for (; d < dim; ++d) {
-        auto &k = i[static_cast<std::size_t>(d)];
-        if (++k <= b[static_cast<std::size_t>(d)])
-          break;
-        k = a[static_cast<std::size_t>(d)];
-      }
-      if (d == dim)
-        return;
-    }
-  };
   // momentum in the box: faces of component a from the lower plane (face index lo - 1) to the
   // upper one (hi - 1), trapezoidal weights 1/2 on the two planes
   VecD<dim> momentum = VecD<dim>::Zero();
@@ -639,7 +631,7 @@ VecD<dim> FlowSolver<dim>::control_volume_force(const VecD<dim> &lo_x, const Vec
       a_hi[static_cast<std::size_t>(d)] -= 1;
     a_lo[static_cast<std::size_t>(a)] = lo[static_cast<std::size_t>(a)] - 1;
     const Field &ua = u_[static_cast<std::size_t>(a)];
-    for_range(a_lo, a_hi, [&](const IndexD<dim> &i) {
+    for_each_index<dim>(a_lo, a_hi, [&](const IndexD<dim> &i) {
       const int ia = i[static_cast<std::size_t>(a)];
       const Real wgt =
           (ia == a_lo[static_cast<std::size_t>(a)] || ia == a_hi[static_cast<std::size_t>(a)])
@@ -665,7 +657,7 @@ VecD<dim> FlowSolver<dim>::control_volume_force(const VecD<dim> &lo_x, const Vec
         r_lo[static_cast<std::size_t>(b)] = r_hi[static_cast<std::size_t>(b)] = fb;
         if (a != b)
           r_lo[static_cast<std::size_t>(a)] = lo[static_cast<std::size_t>(a)] - 1;
-        for_range(r_lo, r_hi, [&](const IndexD<dim> &i) {
+        for_each_index<dim>(r_lo, r_hi, [&](const IndexD<dim> &i) {
           const auto q = static_cast<std::size_t>(grid_.index(i));
           const auto Q = static_cast<Idx>(q);
           Real f;

@@ -340,7 +340,7 @@ export function assemble(model, raw) {
         if (tag === undefined) {
           if (!n.required) return undefined;
           const empty = {};
-          placeholders.add(empty);
+          unsetRequired.add(empty);
           return empty;
         }
         return members(n.branch(tag), n, { [n.tag]: tag }, true);
@@ -354,10 +354,11 @@ export function assemble(model, raw) {
         return leaf(n);
     }
   };
-  // objects that hold nothing set, kept only because they are required: they do not make the
-  // object around them count as set (an optional section with a required sub-object, /cfd
-  // with /cfd/domain, stays out of the document when none of its fields is filled)
-  const placeholders = new WeakSet();
+  // objects that hold no set value and are kept only because they are required: they do not
+  // make the object around them count as set (an optional section with a required
+  // sub-object, /cfd with /cfd/domain, stays out of the document when none of its fields is
+  // filled)
+  const unsetRequired = new WeakSet();
   const members = (children, n, start, always = false) => {
     const out = start;
     let set = Object.keys(out).length;
@@ -365,10 +366,10 @@ export function assemble(model, raw) {
       const v = walk(c);
       if (v === undefined) continue;
       out[c.key] = v;
-      if (!(v !== null && typeof v === 'object' && placeholders.has(v))) set++;
+      if (!(v !== null && typeof v === 'object' && unsetRequired.has(v))) set++;
     }
     if (!always && set === 0 && !n.required && n.pointer !== '') return undefined;
-    if (!always && set === 0 && n.pointer !== '') placeholders.add(out);
+    if (!always && set === 0 && n.pointer !== '') unsetRequired.add(out);
     return out;
   };
   const value = walk(model);
