@@ -8,11 +8,16 @@ target_link_libraries(wb_bench PRIVATE wb_study benchmark::benchmark wb_warnings
 
 # wb_bench_cfd: the Navier-Stokes step per cell (engine/cfd, docs/PERFORMANCE.md "CFD")
 add_executable(wb_bench_cfd bench_cfd.cpp)
-target_link_libraries(wb_bench_cfd PRIVATE wb_cfd benchmark::benchmark wb_warnings)
+target_link_libraries(wb_bench_cfd PRIVATE wb_fsi benchmark::benchmark wb_warnings)
 # wb_cfd_cylinder: the wingbeat half of the Re = 100 cylinder against OpenFOAM
 # (bench/cfd_cylinder/compare.sh)
 add_executable(wb_cfd_cylinder cfd_cylinder/wingbeat_cylinder.cpp)
 target_link_libraries(wb_cfd_cylinder PRIVATE wb_cfd wb_warnings)
+
+# wb_seed001_hover: seed 001's flexible-versus-rigid hover from the 2D strip (recorded
+# validation, docs/CFD.md "Flexible wing")
+add_executable(wb_seed001_hover flexible_wing/wingbeat_seed001.cpp)
+target_link_libraries(wb_seed001_hover PRIVATE wb_flight wb_warnings)
 
 # wb_load: HTTP load test of wingbeat-server (bench/load.sh)
 find_path(WB_BENCH_HTTPLIB_INCLUDE httplib.h REQUIRED)

@@ -4,6 +4,7 @@
 // doubles as one step's velocity fields, so the step reads as "so many Poisson solves" and
 // "so many memory sweeps" on whatever machine runs it.
 #include "cfd/navier_stokes.hpp"
+#include "fsi/flexible_wing_flow.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -96,6 +97,37 @@ void BM_TriadSweep(benchmark::State &state) {
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_TriadSweep)->Arg(256)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond);
+
+// Seed 001's wing strip (fsi/flexible_wing_flow), one coupled time step at 16 and 32 cells per
+// chord: flexible (beam, sub-iterations, checkpoints) against the rigid wing on the same grid
+// and schedule, whose step is one flow step plus the chord's mask: the coupling's cost as a
+// ratio measured in the same run. Warmed up for a quarter cycle from rest.
+void BM_WingStep(benchmark::State &state) {
+  FlexibleWingSetup s;
+  s.cells_per_chord = static_cast<int>(state.range(0));
+  s.flexible = state.range(1) != 0;
+  if (!s.flexible)
+    for (int k = 0; k < 32; ++k)
+      s.pitch_schedule_rad.push_back(-0.9 * std::sin(2 * kPi * k / 32.0));
+  FlexibleWingFlow w(s, FlapControls{});
+  for (int k = 0; k < w.scales().steps_per_cycle / 4; ++k)
+    w.step();
+  const long long flow0 = w.work_flow_steps(), steps0 = w.work_steps();
+  for (auto _ : state)
+    benchmark::DoNotOptimize(w.step());
+  const double cells = static_cast<double>(w.scales().cells_x) * w.scales().cells_y;
+  state.counters["ns_per_cell_step"] =
+      benchmark::Counter(cells * static_cast<double>(state.iterations()) * 1e-9,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["flow_steps_per_step"] =
+      static_cast<double>(w.work_flow_steps() - flow0) /
+      static_cast<double>(std::max(1LL, w.work_steps() - steps0));
+  state.counters["cells"] = cells;
+}
+BENCHMARK(BM_WingStep)
+    ->ArgsProduct({{16, 32}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 } // namespace
 BENCHMARK_MAIN();

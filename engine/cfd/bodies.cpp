@@ -157,15 +157,71 @@ Motion2 fixed_motion(V2 centre, Real angle_rad) {
 }
 
 ChordBody2::ChordBody2(int points, Real thickness_m, std::string name)
-    : x_(static_cast<std::size_t>(std::max(points, 2)), V2::Zero()),
-      v_(static_cast<std::size_t>(std::max(points, 2)), V2::Zero()), thickness_(thickness_m),
-      name_(std::move(name)) {}
+    : x_(static_cast<std::size_t>(std::max(points, 2)), V2::Zero()), v_(x_), px0_(x_), pv0_(x_),
+      px1_(x_), pv1_(x_), face_(x_), inside_(x_), inside_prev_(x_), load_(x_),
+      thickness_(thickness_m), name_(std::move(name)) {}
+
+namespace {
+void copy_points(const std::vector<V2> &from, std::vector<V2> &to) {
+  std::copy(from.begin(),
+            from.begin() + static_cast<std::ptrdiff_t>(std::min(from.size(), to.size())),
+            to.begin());
+}
+} // namespace
 
 void ChordBody2::set_line(const std::vector<V2> &x, const std::vector<V2> &v) {
-  std::copy(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(std::min(x.size(), x_.size())),
-            x_.begin());
-  std::copy(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(std::min(v.size(), v_.size())),
-            v_.begin());
+  copy_points(x, x_);
+  copy_points(v, v_);
+  path_ = false;
+}
+
+void ChordBody2::set_path(Real t0_s, const std::vector<V2> &x0, const std::vector<V2> &v0,
+                          Real t1_s, const std::vector<V2> &x1, const std::vector<V2> &v1) {
+  copy_points(x0, px0_);
+  copy_points(v0, pv0_);
+  copy_points(x1, px1_);
+  copy_points(v1, pv1_);
+  t0_ = t0_s;
+  t1_ = t1_s > t0_s ? t1_s : t0_s;
+  path_ = true;
+  move_to(t0_s);
+}
+
+void ChordBody2::move_to(Real t) {
+  if (!path_)
+    return;
+  const Real s = t1_ > t0_ ? std::clamp((t - t0_) / (t1_ - t0_), 0.0, 1.0) : 1.0;
+  for (std::size_t k = 0; k < x_.size(); ++k) {
+    x_[k] = (1 - s) * px0_[k] + s * px1_[k];
+    v_[k] = (1 - s) * pv0_[k] + s * pv1_[k];
+  }
+}
+
+void ChordBody2::spread(const VecD<2> &x, const VecD<2> &f, std::vector<V2> &out) const {
+  std::size_t k = 0;
+  Real s = 0;
+  nearest(x, k, s);
+  out[k] += (1 - s) * f;
+  out[k + 1] += s * f;
+}
+
+void ChordBody2::begin_loads() {
+  std::fill(face_.begin(), face_.end(), V2::Zero());
+  std::fill(inside_.begin(), inside_.end(), V2::Zero());
+}
+
+void ChordBody2::add_face_load(const VecD<2> &x, const VecD<2> &f) { spread(x, f, face_); }
+
+void ChordBody2::add_inside_momentum(const VecD<2> &x, const VecD<2> &m) { spread(x, m, inside_); }
+
+void ChordBody2::end_loads(Real dt) {
+  if (!inside_started_) {
+    inside_prev_ = inside_;
+    inside_started_ = true;
+  }
+  for (std::size_t k = 0; k < load_.size(); ++k)
+    load_[k] = face_[k] + (inside_[k] - inside_prev_[k]) / dt;
+  inside_prev_.swap(inside_);
 }
 
 Real ChordBody2::nearest(const VecD<2> &x, std::size_t &k, Real &s) const {

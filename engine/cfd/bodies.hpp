@@ -34,6 +34,24 @@ public:
   virtual Box<dim> bounds(Real margin) const = 0;
   // point about which moments are reported [m]
   virtual VecD<dim> reference_point() const = 0;
+
+  // Distributed loads, for a structure coupled to the flow (optional). When samples_loads()
+  // is true the solver reports, in every step between begin_loads() and end_loads(dt): each
+  // penalization reaction on the body at its face x, stage weight applied (add_face_load,
+  // [N/m in 2D, N in 3D] over the step), and at the step's end the momentum of the fluid at
+  // each face inside the mask (add_inside_momentum [N s/m in 2D]). The body's load is the
+  // sum of the first plus the change of the second over dt, as in BodyLoads::force.
+  virtual bool samples_loads() const { return false; }
+  virtual void begin_loads() {}
+  virtual void add_face_load(const VecD<dim> &x, const VecD<dim> &f) {
+    (void)x;
+    (void)f;
+  }
+  virtual void add_inside_momentum(const VecD<dim> &x, const VecD<dim> &m) {
+    (void)x;
+    (void)m;
+  }
+  virtual void end_loads(Real dt) { (void)dt; }
 };
 
 // rigid pose in 2D: centre [m], angle [rad] (body xi axis from the global x axis,
@@ -85,13 +103,26 @@ Motion2 fixed_motion(Eigen::Vector2d centre, Real angle_rad = 0);
 
 // A deformable chord: a polyline of points x_k [m] with velocities v_k [m/s], swept by a disc
 // of diameter `thickness` [m] (rounded ends). The velocity at x is interpolated linearly along
-// the segment nearest to x. Set by the structure every (sub)step via set_line().
+// the segment nearest to x. Set by the structure every (sub)step: set_line() for a fixed line,
+// or set_path() for a line moving over a time step (the solver's stages see the points and
+// velocities interpolated linearly in time between the step's two lines).
+//
+// It samples its distributed load (Body::samples_loads): each face's force goes to the two
+// points of its nearest segment with the linear weights (1 - s, s), so nodal_loads() are the
+// point forces [N/m per unit span] whose sum is the solver's BodyLoads::force. The sampling
+// keeps the inside fluid's momentum of the previous step; copy the body to save and restore it
+// with the flow (sub-iterations).
 class ChordBody2 final : public Body<2> {
 public:
   ChordBody2(int points, Real thickness_m, std::string name = "chord");
   std::string name() const override { return name_; }
-  void move_to(Real) override {}
+  void move_to(Real t) override;
   void set_line(const std::vector<Eigen::Vector2d> &x, const std::vector<Eigen::Vector2d> &v);
+  // line x0, v0 at t0 [s] moving to x1, v1 at t1 > t0; move_to(t) interpolates (and holds the
+  // end lines outside [t0, t1])
+  void set_path(Real t0_s, const std::vector<Eigen::Vector2d> &x0,
+                const std::vector<Eigen::Vector2d> &v0, Real t1_s,
+                const std::vector<Eigen::Vector2d> &x1, const std::vector<Eigen::Vector2d> &v1);
   Real signed_distance(const VecD<2> &x) const override;
   VecD<2> velocity(const VecD<2> &x) const override;
   Box<2> bounds(Real margin) const override;
@@ -99,10 +130,24 @@ public:
   const std::vector<Eigen::Vector2d> &points() const { return x_; }
   Real thickness() const { return thickness_; }
 
+  bool samples_loads() const override { return true; }
+  void begin_loads() override;
+  void add_face_load(const VecD<2> &x, const VecD<2> &f) override;
+  void add_inside_momentum(const VecD<2> &x, const VecD<2> &m) override;
+  void end_loads(Real dt) override;
+  // point forces of the fluid on the chord at its points, last step [N/m per unit span]
+  const std::vector<Eigen::Vector2d> &nodal_loads() const { return load_; }
+
 private:
-  // nearest segment k and parameter s in [0, 1] of x; squared distance
+  // nearest segment k and parameter s in [0, 1] of x; distance [m]
   Real nearest(const VecD<2> &x, std::size_t &k, Real &s) const;
+  void spread(const VecD<2> &x, const VecD<2> &f, std::vector<Eigen::Vector2d> &out) const;
   std::vector<Eigen::Vector2d> x_, v_;
+  std::vector<Eigen::Vector2d> px0_, pv0_, px1_, pv1_; // path ends (set_path)
+  Real t0_ = 0, t1_ = 0;
+  bool path_ = false;
+  std::vector<Eigen::Vector2d> face_, inside_, inside_prev_, load_;
+  bool inside_started_ = false;
   Real thickness_;
   std::string name_;
 };

@@ -187,6 +187,7 @@ template <int dim> void FlowSolver<dim>::build_sponge() {
 template <int dim> void FlowSolver<dim>::add_body(Body<dim> *body, bool moving) {
   bodies_.push_back(body);
   moving_.push_back(moving);
+  sampling_.push_back(body->samples_loads());
   loads_.emplace_back();
   stage_loads_.emplace_back();
   carry_.emplace_back();
@@ -313,6 +314,9 @@ template <int dim> void FlowSolver<dim>::penalize(Real dt, Real t, Real weight) 
                                   bodies_[static_cast<std::size_t>(e.body)]->reference_point(),
                               fv);
       L.power_W -= f * e.us;
+      if (sampling_[static_cast<std::size_t>(e.body)])
+        bodies_[static_cast<std::size_t>(e.body)]->add_face_load(
+            grid_.face(cell_index(grid_, e.index), a), fv);
     }
   }
   if (cfg_.sponge_width_m <= 0)
@@ -461,6 +465,9 @@ template <int dim> StepStatus FlowSolver<dim>::step(Real dt) {
   std::swap(u_, u0_);
   for (auto &L : stage_loads_)
     L = BodyLoads<dim>{};
+  for (std::size_t b = 0; b < bodies_.size(); ++b)
+    if (sampling_[b])
+      bodies_[b]->begin_loads();
   for (int k = 0; k < 3; ++k) {
     const Real tk = time_ + c[k] * dt;
     if (any_moving) {
@@ -540,6 +547,9 @@ template <int dim> StepStatus FlowSolver<dim>::step(Real dt) {
                                     bodies_[static_cast<std::size_t>(e.body)]->reference_point(),
                                 mv);
         C.power_W += 0.5 * rho_dv * e.chi * e.us * e.us; // the solid's motion: 0 at rest
+        if (sampling_[static_cast<std::size_t>(e.body)])
+          bodies_[static_cast<std::size_t>(e.body)]->add_inside_momentum(
+              grid_.face(cell_index(grid_, e.index), a), mv);
       }
     }
     if (!carry_started_) {
@@ -554,6 +564,8 @@ template <int dim> StepStatus FlowSolver<dim>::step(Real dt) {
     loads_[b].power_W -= (carry_[b].power_W - carry_prev_[b].power_W) / dt;
     loads_[b].viscous_force = loads_[b].force - loads_[b].pressure_force;
     carry_prev_[b] = carry_[b];
+    if (sampling_[b])
+      bodies_[b]->end_loads(dt);
   }
   if (!std::isfinite(diag_.kinetic_energy_J))
     return StepStatus::kNonFinite;
@@ -567,6 +579,48 @@ template <int dim> StepStatus FlowSolver<dim>::step(Real dt) {
       (scale > 0 && diag_.max_speed_m_s > 10 * scale))
     return StepStatus::kDiverged;
   return StepStatus::kOk;
+}
+
+template <int dim> void FlowSolver<dim>::add_uniform_velocity(const VecD<dim> &du) {
+  for (int a = 0; a < dim; ++a)
+    for (Real &x : u_[static_cast<std::size_t>(a)])
+      x += du[a];
+}
+
+template <int dim> void FlowSolver<dim>::save(Checkpoint &cp) const {
+  cp.u = u_;
+  cp.chi = chi_;
+  cp.p_mean = p_mean_;
+  cp.chi_c = chi_c_;
+  cp.pen = pen_;
+  cp.centres = centres_;
+  cp.loads = loads_;
+  cp.carry = carry_;
+  cp.carry_prev = carry_prev_;
+  cp.carry_started = carry_started_;
+  cp.time = time_;
+  cp.body_speed = body_speed_;
+  cp.diag = diag_;
+  cp.cv_momentum = cv_momentum_;
+  cp.cv_time = cv_time_;
+}
+
+template <int dim> void FlowSolver<dim>::restore(const Checkpoint &cp) {
+  u_ = cp.u;
+  chi_ = cp.chi;
+  p_mean_ = cp.p_mean;
+  chi_c_ = cp.chi_c;
+  pen_ = cp.pen;
+  centres_ = cp.centres;
+  loads_ = cp.loads;
+  carry_ = cp.carry;
+  carry_prev_ = cp.carry_prev;
+  carry_started_ = cp.carry_started;
+  time_ = cp.time;
+  body_speed_ = cp.body_speed;
+  diag_ = cp.diag;
+  cv_momentum_ = cp.cv_momentum;
+  cv_time_ = cp.cv_time;
 }
 
 template <int dim> void FlowSolver<dim>::vorticity(std::vector<Real> &out) const {

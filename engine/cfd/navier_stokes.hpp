@@ -103,6 +103,9 @@ public:
   // sets u(x) [m/s] at time t [s] and projects it onto divergence-free fields
   void set_velocity(const std::function<VecD<dim>(const VecD<dim> &)> &u, Real t = 0);
 
+  // adds a uniform velocity du [m/s] to the whole flow (a Galilean change of frame: the flow
+  // as seen from a body that changed its speed by -du at once); masks are left as they are
+  void add_uniform_velocity(const VecD<dim> &du);
   // time step from the CFL target, the viscous limit and dt_max [s]
   Real suggest_dt() const;
   // advances by dt [s]; on kNonFinite or kDiverged the fields are those of the failed step
@@ -152,6 +155,27 @@ private:
     int body;
   };
 
+public:
+  // The flow's whole state at a step's end (fields, masks, force book-keeping, time and
+  // diagnostics), for sub-iterations of a coupled structure: save() copies it, restore() puts
+  // it back (the bodies' own state is the caller's). Neither allocates once a checkpoint has
+  // held a state of that size.
+  struct Checkpoint {
+    std::array<Field, dim> u, chi;
+    Field p_mean, chi_c;
+    std::array<std::vector<PenaltyFace>, dim> pen;
+    std::vector<std::ptrdiff_t> centres;
+    std::vector<BodyLoads<dim>> loads, carry, carry_prev;
+    bool carry_started = false;
+    Real time = 0, body_speed = 0;
+    FlowDiagnostics diag;
+    VecD<dim> cv_momentum = VecD<dim>::Zero();
+    Real cv_time = -1;
+  };
+  void save(Checkpoint &cp) const;
+  void restore(const Checkpoint &cp);
+
+private:
   void build_masks(Real t, bool all);
   void build_sponge();
   void penalize(Real dt, Real t, Real weight); // implicit penalty and sponge on w
@@ -167,6 +191,7 @@ private:
   Field p_, p_mean_, chi_c_;
   std::vector<Body<dim> *> bodies_;
   std::vector<bool> moving_;
+  std::vector<bool> sampling_; // bodies that take their distributed load (Body::samples_loads)
   std::array<std::vector<PenaltyFace>, dim> pen_;
   // sponge profiles per component and dimension; x cells at each end that can be in it
   std::array<std::array<std::vector<Real>, dim>, dim> sponge_;

@@ -2,12 +2,14 @@
 //   wingbeat presets                         list presets with their names
 //   wingbeat validate SPEC [--set P=V ...]   print every schema and physics problem, exit 2
 //   wingbeat run SPEC|--preset ID [--set /json/pointer=value ...] --out DIR [--quiet]
-//                [--max-memory-mb N]   (a CFD run above N MiB is refused, default 2048)
+//                [--max-memory-mb N]   (a CFD or flexible-wing CFD run above N MiB is refused,
+//                                       default 2048)
 //   wingbeat render RESULT.json --out DIR [--plot NAME ...] [--width PX] [--height PX]
 //                   [--cycles N] [--quantities a,b,...]   plots of a result as PNG files
 // Exit codes: 0 success, 1 run failed (numerical) or cancelled, 2 bad input or unreadable
 // file, 64 bad command line.
 #include "study/cfd_run.hpp"
+#include "study/flexible_wing_run.hpp"
 #include "study/result_io.hpp"
 #include "study/run.hpp"
 #include "study/spec.hpp"
@@ -157,6 +159,27 @@ int main(int argc, char **argv) {
       const std::vector<wb::Problem> over = wb::cfd_limit_problems(cfg.cfd, max_memory_bytes, 0);
       if (!over.empty())
         throw wb::SimError(wb::ErrorKind::kInvalidInput, over);
+    }
+    if (cfg.flexible_wing.enabled) {
+      const std::vector<wb::Problem> over =
+          wb::flexible_wing_limit_problems(cfg.flexible_wing, max_memory_bytes, 0);
+      if (!over.empty())
+        throw wb::SimError(wb::ErrorKind::kInvalidInput, over);
+    }
+    if (cmd == "validate" && cfg.flexible_wing.enabled) {
+      const wb::FlexibleWingEstimate e = wb::estimate_flexible_wing(cfg.flexible_wing);
+      const auto &fw = cfg.flexible_wing;
+      std::cout << "valid: 2D " << (fw.setup.flexible ? "flexible" : "rigid") << " wing strip, "
+                << e.cells_x << " x " << e.cells_y << " cells (" << fw.setup.cells_per_chord
+                << " per chord), " << e.steps_per_cycle << " steps per wingbeat, about "
+                << e.flexible_cycles + e.rigid_cycles << " wingbeats ("
+                << (fw.options.trim ? "trim, " : "")
+                << (fw.options.derivatives ? "derivatives, " : "")
+                << (fw.options.rigid_comparison ? "rigid comparison, " : "") << e.cell_steps
+                << " cell steps, about " << e.seconds << " s on " << fw.setup.threads
+                << (fw.setup.threads == 1 ? " thread" : " threads") << ", " << e.bytes / 1048576.0
+                << " MiB)\n";
+      return 0;
     }
     if (cmd == "validate" && cfg.cfd.enabled) {
       const wb::CfdEstimate e = wb::estimate_cfd(cfg.cfd);

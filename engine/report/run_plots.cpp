@@ -485,7 +485,14 @@ bool flight_kind(const std::string &kind) {
 
 EigenSets eigen_sets(const Json &an) {
   EigenSets s;
-  if (flight_kind(kind_of(an))) {
+  if (kind_of(an) == "flexible_wing_cfd") {
+    s.title = "Eigenvalues of the hover, flexible and rigid wings (seed 001 Fig. 1, 2D "
+              "Navier-Stokes)";
+    s.first_label = "flexible wing (f1, f2...)";
+    s.second_label = "rigid wing, the flexible wing's hover pitch (r1, r2...)";
+    s.first = mode_set(find_pointer(an, "/wings/flexible/modes"), "f");
+    s.second = mode_set(find_pointer(an, "/wings/rigid/modes"), "r");
+  } else if (flight_kind(kind_of(an))) {
     s.title = "Eigenvalues of the hover modes, longitudinal and lateral (seed 001 Fig. 3, "
               "nominal poles)";
     s.first_label = "longitudinal modes (lon 1, 2...)";
@@ -527,8 +534,9 @@ Figure eigenvalue_figure(const Json &result, const Json &an, const PlotOptions &
   no_options("eigenvalues", opt, "the modes of the analysis");
   const EigenSets s = eigen_sets(an);
   if (s.first.values.empty() && s.second.values.empty())
-    bad(flight_kind(kind_of(an)) ? "/analysis/stability/longitudinal/modes"
-                                 : "/analysis/closed_loop_modes",
+    bad(kind_of(an) == "flexible_wing_cfd" ? "/analysis/wings/flexible/modes"
+        : flight_kind(kind_of(an))         ? "/analysis/stability/longitudinal/modes"
+                                           : "/analysis/closed_loop_modes",
         "the result has no modes to plot");
   render::EigenPlot p;
   p.title = s.title;
@@ -1346,11 +1354,189 @@ std::vector<PlotInfo> cfd_catalog(const Json &result, const Json &an) {
   return out;
 }
 
+// ---- flexible-wing CFD results (analysis kind "flexible_wing_cfd", docs/API.md "Flexible
+// wing CFD runs") ----
+
+// a table's column (the time series' or one of `tables`) by name, empty when missing
+std::vector<double> table_column(const Json *table, const std::string &name) {
+  if (!table || !table->is_object() || !table->contains("columns"))
+    return {};
+  const Json &cols = (*table)["columns"];
+  if (!cols.is_object() || !cols.contains(name) || !cols[name].is_object() ||
+      !cols[name].contains("values"))
+    return {};
+  return numbers(cols[name]["values"]);
+}
+
+// the wing whose chords the figure draws: the flexible one, else the rigid one
+const Json *chord_wing(const Json &an) {
+  for (const char *w : {"/wings/flexible", "/wings/rigid"})
+    if (const Json *c = find_pointer(an, (std::string(w) + "/chords/hover").c_str());
+        c && c->is_array() && !c->empty())
+      return find_pointer(an, w);
+  return nullptr;
+}
+
+// seed 001 Fig. 6: the chords over the hover cycle and under the +du perturbation, in the
+// longitudinal plane (X forward, Y up) relative to the centre of mass, equal scales. The two
+// half strokes pass the same stations: the backward half stroke (the stroke angle falling,
+// tau 0 to 0.5) is drawn 1.6 chords lower, as in the stroke diagram.
+Figure deformed_chord_figure(const Json &result, const Json &an, const PlotOptions &opt) {
+  no_options("deformed_chord", opt, "the chord snapshots of the analysis");
+  const Json *wing = chord_wing(an);
+  if (!wing)
+    bad("/analysis/wings/flexible/chords/hover", "the result has no chord snapshots");
+  const bool flexible = wing->value("flexible", true);
+  const std::string w = std::string("/analysis/wings/") + (flexible ? "flexible" : "rigid");
+  const Json &chords = (*wing)["chords"];
+  const std::vector<double> tau = numbers(chords.value("tau", Json::array()));
+  const double chord_mm = 1e3 * number_at(an, "/reference/chord_m", 0);
+  if (!(chord_mm > 0))
+    bad("/analysis/reference/chord_m", "the result has no chord length");
+  const double lower_mm = -1.6 * chord_mm; // the backward half stroke's row
+  Figure fig;
+  fig.width_px = opt.width_px;
+  fig.height_px = opt.height_px;
+  fig.title = std::string("Deformed ") + (flexible ? "flexible" : "rigid") +
+              " wing in hover and under a horizontal perturbation (seed 001 Fig. 6)";
+  fig.x.label = "X, forward (mm)";
+  fig.y.label = "Y, up (mm)";
+  fig.equal_aspect = true;
+  const double du = number_at(an, "/perturbations/velocity_m_s", 0);
+  struct Set {
+    const char *member;
+    std::string label;
+    std::size_t colour;
+  };
+  const Set sets[2] = {
+      {"hover", "hover (dot: leading edge)", 0},
+      {"perturbed", "forward velocity +" + plain(std::round(du * 1e4) / 1e4) + " m/s", 1}};
+  std::size_t drawn = 0;
+  double x_min = 0, top = 0;
+  for (const Set &set : sets) {
+    const Json &list = chords.value(set.member, Json::array());
+    render::Line ln, le;
+    ln.label = set.label;
+    ln.color = render::series_color(set.colour);
+    ln.width_px = 2.0f;
+    ln.aggregate = false;
+    le.color = ln.color;
+    le.draw_line = false;
+    le.marker = render::Marker::kCircle;
+    le.marker_px = 7.0f;
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const Json &c = list[k];
+      const std::vector<double> x = c.contains("x_m") ? numbers(c["x_m"]) : std::vector<double>{},
+                                y = c.contains("y_m") ? numbers(c["y_m"]) : std::vector<double>{};
+      if (x.size() != y.size() || x.size() < 2)
+        bad(w + "/chords/" + set.member + "/" + std::to_string(k),
+            "a chord needs x_m and y_m of the same length, at least 2 points");
+      const double t = k < tau.size() ? tau[k] - std::floor(tau[k]) : 0;
+      const double dy = t > 0 && t < 0.5 ? lower_mm : 0.0;
+      if (!ln.x.empty()) { // a break between chords
+        ln.x.push_back(std::nan(""));
+        ln.y.push_back(std::nan(""));
+      }
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        ln.x.push_back(1e3 * x[i]);
+        ln.y.push_back(1e3 * y[i] + dy);
+        x_min = std::min(x_min, 1e3 * x[i]);
+        top = std::max(top, 1e3 * y[i]);
+      }
+      le.x.push_back(1e3 * x.front());
+      le.y.push_back(1e3 * y.front() + dy);
+    }
+    if (ln.x.empty())
+      continue;
+    ++drawn;
+    fig.lines.push_back(std::move(ln));
+    fig.lines.push_back(std::move(le));
+  }
+  // the rows' names, above each row at the left
+  fig.annotations.push_back({x_min, top + 0.25 * chord_mm,
+                             "forward half stroke (\xCF\x84 0.5\xE2\x80\x93"
+                             "1)"});
+  fig.annotations.push_back({x_min, top + lower_mm + 0.25 * chord_mm,
+                             "backward half stroke (\xCF\x84 0\xE2\x80\x93"
+                             "0.5), 1.6 chords lower"});
+  fig.footnote = std::to_string(tau.size()) + " phases, relative to the centre of mass" +
+                 (drawn < 2 ? ", no perturbed cycle (derivatives off)" : "") + " \xC2\xB7 " +
+                 footnote_of(result, opt);
+  return fig;
+}
+
+// the pitch of the chord over the hover cycle: the flexible wing's passive pitch and the
+// rigid wing's schedule (its own hover cycle, tables.rigid_hover_cycle)
+Figure flexible_pitch_figure(const Json &result, const Json &an, const PlotOptions &opt) {
+  if (!opt.quantities.empty())
+    bad("/quantities", "the passive_pitch plot draws the wings' pitch; it takes no quantities");
+  const Json *ts = find_pointer(result, "/time_series");
+  const std::vector<double> tau = table_column(ts, "tau"),
+                            pitch = table_column(ts, "passive_pitch_deg");
+  if (tau.size() < 2 || pitch.size() != tau.size())
+    bad("/time_series/columns/passive_pitch_deg",
+        "the result has no hover cycle with tau and passive_pitch_deg (output.time_series off?)");
+  const bool flexible = find_pointer(an, "/wings/flexible") != nullptr;
+  render::CyclePlot p;
+  p.title = "Chord pitch over the hover cycle: flexible wing and rigid schedule (seed 001 Fig. 5a)";
+  p.quantity = "pitch from the stroke-plane normal";
+  p.unit = "deg";
+  p.t_over_T = tau;
+  p.cycles = opt.cycles;
+  p.width_px = opt.width_px;
+  p.height_px = opt.height_px;
+  p.downstroke = downstroke_of(tau, table_column(ts, "stroke_deg"));
+  render::Curve c;
+  c.label = flexible ? "flexible wing, passive pitch" : "rigid wing, prescribed pitch";
+  c.y = pitch;
+  p.curves.push_back(std::move(c));
+  p.footnote = footnote_of(result, opt);
+  Figure fig = render::cycle_plot(p);
+  // the rigid wing's own cycle (its time step may differ): a dashed line over its own tau
+  const Json *rigid = find_pointer(result, "/tables/rigid_hover_cycle");
+  const std::vector<double> rt = table_column(rigid, "tau"),
+                            rp = table_column(rigid, "passive_pitch_deg");
+  if (rt.size() >= 2 && rp.size() == rt.size()) {
+    render::Line ln;
+    ln.label = "rigid wing, the flexible wing's hover pitch as its schedule";
+    ln.color = render::series_color(1);
+    ln.dashed = true;
+    for (int k = 0; k < std::max(1, opt.cycles); ++k)
+      for (std::size_t i = 0; i < rt.size(); ++i) {
+        ln.x.push_back(k + rt[i]);
+        ln.y.push_back(rp[i]);
+      }
+    ln.x.push_back(std::max(1, opt.cycles) + rt[0]); // periodic: close the last cycle
+    ln.y.push_back(rp[0]);
+    fig.lines.push_back(std::move(ln));
+  }
+  fig.x.label = "phase of the cycle (t/T)";
+  return fig;
+}
+
+std::vector<PlotInfo> flexible_wing_catalog(const Json &result, const Json &an) {
+  std::vector<PlotInfo> out;
+  const EigenSets e = eigen_sets(an);
+  if (!(e.first.values.empty() && e.second.values.empty()))
+    out.push_back({"eigenvalues", e.title, {}});
+  const Json *ts = find_pointer(result, "/time_series");
+  if (!table_column(ts, "passive_pitch_deg").empty() && !table_column(ts, "tau").empty())
+    out.push_back(
+        {"passive_pitch", "Chord pitch over the hover cycle, flexible and rigid wing", {}});
+  if (chord_wing(an))
+    out.push_back({"deformed_chord",
+                   "Deformed wing in hover and under a horizontal perturbation (seed 001 Fig. 6)",
+                   {}});
+  return out;
+}
+
 std::vector<PlotInfo> analysis_catalog(const Json &result, const Json &an) {
   std::vector<PlotInfo> out;
   const std::string kind = kind_of(an);
   if (kind == "cfd")
     return cfd_catalog(result, an);
+  if (kind == "flexible_wing_cfd")
+    return flexible_wing_catalog(result, an);
   const EigenSets e = eigen_sets(an);
   if (kind != "trim" && kind != "free_flight" && kind != "passive" &&
       !(e.first.values.empty() && e.second.values.empty()))
@@ -1391,6 +1577,15 @@ std::optional<Figure> analysis_figure(const Json &result, const Json &an, const 
       return cfd_force_figure(result, an, opt);
     if (name == "vorticity")
       return cfd_vorticity_figure(result, an, opt);
+    return std::nullopt;
+  }
+  if (kind_of(an) == "flexible_wing_cfd") {
+    if (name == "eigenvalues")
+      return eigenvalue_figure(result, an, opt);
+    if (name == "passive_pitch")
+      return flexible_pitch_figure(result, an, opt);
+    if (name == "deformed_chord")
+      return deformed_chord_figure(result, an, opt);
     return std::nullopt;
   }
   if (name == "eigenvalues")
@@ -1550,7 +1745,8 @@ Figure run_figure(const Json &result, const std::string &name, const PlotOptions
            "response, response_attitude, response_rates, response_velocity, response_position";
   for (const PassiveKind &k : kPassiveKinds)
     known += std::string(", ") + k.name;
-  known += "; CFD results: force_coefficients, vorticity";
+  known += "; CFD results: force_coefficients, vorticity; flexible-wing CFD results: "
+           "eigenvalues, passive_pitch, deformed_chord";
   bad("/name", "no plot named '" + name + "' (" + known +
                    "; GET /v1/runs/{id}/plots lists those that fit a run)");
 }
@@ -1586,10 +1782,10 @@ Figure sweep_figure(const Json &sweep, const Json &table, const SweepPlotOptions
     // the headline value of the members' kind: flight and control results first (a quasi-
     // steady run has none of these keys), then the vertical force
     bool found = false;
-    for (const char *key :
-         {"rms_pitch_error_deg", "delay_map_unstable_cells", "closed_loop_max_real_per_s",
-          "longitudinal_max_real_per_s", "free_flight_max_pitch_change_deg",
-          "trim_stroke_amplitude_deg", "vertical_force_mean_N"}) {
+    for (const char *key : {"rms_pitch_error_deg", "delay_map_unstable_cells",
+                            "closed_loop_max_real_per_s", "flexible_max_real_part_per_s",
+                            "longitudinal_max_real_per_s", "free_flight_max_pitch_change_deg",
+                            "trim_stroke_amplitude_deg", "vertical_force_mean_N"}) {
       y = key;
       for (const auto &r : rows)
         found = found || (r.contains(y) && r[y].is_number());

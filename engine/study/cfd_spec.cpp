@@ -169,13 +169,16 @@ void read_cfd(Reader &rd, RunConfig &cfg) {
   CfdConfig &cc = cfg.cfd;
   cc.enabled = true;
   // a CFD run is its own kind: the wing, its kinematics and the blade-element options do not
-  // apply (a flexible wing and free flight in the flow will be members of /cfd)
+  // apply (the flexible wing of seed 001 in its flow is the /flexible_wing run kind)
   for (const char *other : {"/insect", "/kinematics", "/aero", "/simulation", "/hinge",
                             "/disturbance", "/bending", "/chordwise", "/flight", "/control"})
     if (rd.has(other))
       rd.fail(other, std::string("a /cfd run takes its bodies from /cfd/bodies; ") + other +
                          " belongs to the blade-element runs (leave it out, or start from a CFD "
                          "preset)");
+  if (rd.has("/flexible_wing"))
+    rd.fail("/flexible_wing", "a /cfd run and a /flexible_wing run are two kinds: give one of "
+                              "them");
 
   // bodies first: the reference length defaults to the first body's size
   std::vector<ShapeSizes> sizes;

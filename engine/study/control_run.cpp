@@ -1,6 +1,7 @@
 // /control runs: seed 003's closed-loop pitch model (flight/pitch_control, docs/CONTROL.md).
 #include "flight/passive_coefficients.hpp"
 #include "flight/pitch_control.hpp"
+#include "study/analysis_json.hpp"
 #include "study/cycle_series.hpp"
 #include "study/flight_run.hpp"
 
@@ -10,21 +11,19 @@ namespace wb {
 
 namespace {
 
-Json cjson(std::complex<Real> z) { return Json::array({z.real(), z.imag()}); }
-
 Json pitch_modes_json(const PitchEigen &e) {
   Json out = Json::array();
   static const char *states[4] = {"x", "xdot", "theta", "thetadot"};
   for (const PitchMode &m : e.modes) {
     Json v = Json::object(), vp = Json::object();
     for (int k = 0; k < 4; ++k) {
-      v[states[k]] = cjson(m.eigenvector(k));
-      vp[states[k]] = cjson(m.eigenvector_plus(k));
+      v[states[k]] = complex_json(m.eigenvector(k));
+      vp[states[k]] = complex_json(m.eigenvector_plus(k));
     }
     auto num = [](Real x) { return std::isfinite(x) ? Json(x) : Json(nullptr); };
     out.push_back({{"kind", pitch_mode_kind_name(m.kind)},
-                   {"eigenvalue_per_s", cjson(m.eigenvalue_1_s)},
-                   {"eigenvalue_plus", cjson(m.eigenvalue_plus)},
+                   {"eigenvalue_per_s", complex_json(m.eigenvalue_1_s)},
+                   {"eigenvalue_plus", complex_json(m.eigenvalue_plus)},
                    {"conjugate_pair", m.conjugate_pair},
                    {"time_to_half_s", num(m.time_to_half_s)},
                    {"time_to_double_s", num(m.time_to_double_s)},

@@ -3,6 +3,7 @@
 #include "core/rotation.hpp"
 #include "flight/passive_coefficients.hpp"
 #include "flight/pitch_control.hpp"
+#include "study/analysis_json.hpp"
 #include "study/cycle_series.hpp"
 
 #include <chrono>
@@ -12,39 +13,6 @@ namespace wb {
 namespace {
 
 const Eigen::DiagonalMatrix<Real, 3> kFlip(1, -1, -1);
-
-Json cjson(std::complex<Real> z) { return Json::array({z.real(), z.imag()}); }
-
-Json matrix_json(const Eigen::MatrixXd &M) {
-  Json rows = Json::array();
-  for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    Json r = Json::array();
-    for (Eigen::Index j = 0; j < M.cols(); ++j)
-      r.push_back(M(i, j));
-    rows.push_back(r);
-  }
-  return rows;
-}
-
-Json modes_json(const std::vector<Mode> &modes, const std::vector<std::string> &states) {
-  Json out = Json::array();
-  for (const Mode &m : modes) {
-    Json v = Json::object();
-    for (std::size_t k = 0; k < states.size(); ++k)
-      v[states[k]] = cjson(m.eigenvector(static_cast<Eigen::Index>(k)));
-    out.push_back({{"kind", to_string(m.kind)},
-                   {"eigenvalue_per_s", cjson(m.eigenvalue)},
-                   {"eigenvalue_per_cycle", cjson(m.eigenvalue_per_cycle)},
-                   {"conjugate_pair", m.conjugate_pair},
-                   {"time_to_half_or_double_s", m.time_to_half_or_double_s},
-                   {"time_to_half_or_double_cycles", m.time_to_half_or_double_cycles},
-                   {"period_s", m.period_s},
-                   {"period_cycles", m.period_cycles},
-                   {"damping_ratio", m.damping_ratio},
-                   {"eigenvector", v}});
-  }
-  return out;
-}
 
 // eigenvalues as summary numbers: mode k of the plane, least stable first
 void modes_summary(Json &s, const std::string &plane, const std::vector<Mode> &modes) {
@@ -122,14 +90,6 @@ Json derivatives_json(const Derivatives9 &d, const Derivatives9 &nd, const char 
   return o;
 }
 
-// "N m s/rad" -> "N_m_s_per_rad" (summary keys name their unit)
-std::string unit_key(const char *unit) {
-  std::string out;
-  for (const char *c = unit; *c; ++c)
-    out += *c == ' ' ? std::string("_") : *c == '/' ? std::string("_per_") : std::string(1, *c);
-  return out;
-}
-
 void stability_summary(Json &s, const StabilityResult &r) {
   for (int i = 0; i < 9; ++i) {
     s[std::string(kLongitudinalDerivativeNames[i]) + "_" +
@@ -170,7 +130,7 @@ Json stability_json(const StabilityResult &r, const std::vector<Control> &contro
     for (const auto &row : L.eigenvalues) {
       Json e = Json::array();
       for (const auto &z : row)
-        e.push_back(cjson(z));
+        e.push_back(complex_json(z));
       ev.push_back(e);
     }
     loci.push_back(

@@ -24,7 +24,9 @@ Json result_document(const RunConfig &cfg, const RunResult &res) {
   doc["metadata"] = {
       {"engine", "wingbeat"},
       {"engine_version", kEngineVersion},
-      {"model", cfg.cfd.enabled       ? "2D incompressible Navier-Stokes, immersed rigid bodies"
+      {"model", cfg.cfd.enabled ? "2D incompressible Navier-Stokes, immersed rigid bodies"
+                : cfg.flexible_wing.enabled
+                    ? "2D Navier-Stokes strip, chordwise flexible wing (seed 001)"
                 : cfg.hinge.enabled   ? "quasi-steady blade element, passive feathering hinge"
                 : cfg.flight.enabled  ? "quasi-steady blade element, rigid-body flight dynamics"
                 : cfg.control.enabled ? "seed 003 linear pitch model (eqs. 13-23)"
@@ -52,7 +54,7 @@ Json result_document(const RunConfig &cfg, const RunResult &res) {
         {"rows", res.series.rows()},
         {"columns", cols},
         {"note",
-         cfg.cfd.enabled
+         cfg.cfd.enabled || cfg.flexible_wing.enabled
              ? res.series_note
              : (res.series_note.empty() ? std::string("last simulated cycle") : res.series_note) +
                    "; forces are the air's force on both wings, global frame (x "
@@ -161,6 +163,18 @@ void print_summary(const RunConfig &cfg, const RunResult &res, std::ostream &out
     line("Strouhal number f L / U", "strouhal_number", 1, "");
     line("largest CFL number", "max_cfl", 1, "");
     line("largest divergence", "max_divergence_1_s", 1, "1/s");
+    // flexible-wing CFD runs (seed 001): the flexible wing, then the rigid comparison
+    line("chord f / f1", "frequency_ratio", 1, "");
+    line("flexible wing: stroke amplitude Z", "flexible_amplitude_deg", 1, "deg");
+    line("flexible wing: stroke-plane angle beta", "flexible_stroke_plane_deg", 1, "deg");
+    line("flexible wing: stroke offset zeta_phi", "flexible_offset_deg", 1, "deg");
+    line("flexible wing: X_u / m", "flexible_X_u_over_m_per_s", 1, "1/s");
+    line("flexible wing: M_q / I_yy", "flexible_M_q_over_Iyy_per_s_rad", 1, "1/(s rad)");
+    line("flexible wing: largest real part", "flexible_max_real_part_per_s", 1, "1/s");
+    line("rigid wing: X_u / m", "rigid_X_u_over_m_per_s", 1, "1/s");
+    line("rigid wing: M_q / I_yy", "rigid_M_q_over_Iyy_per_s_rad", 1, "1/(s rad)");
+    line("rigid wing: largest real part", "rigid_max_real_part_per_s", 1, "1/s");
+    line("flexible wing: mean sub-iterations", "flexible_mean_subiterations", 1, "");
     return;
   }
   out << "  " << s.value("blades", 0) << " blades x " << s.value("steps_per_cycle", 0)

@@ -5,6 +5,7 @@
 #include "study/cfd_run.hpp"
 #include "study/chordwise_run.hpp"
 #include "study/cycle_series.hpp"
+#include "study/flexible_wing_run.hpp"
 #include "study/hinge_run.hpp"
 
 #include "energetics/power.hpp"
@@ -152,6 +153,10 @@ WorkEstimate estimate_work(const RunConfig &cfg) {
     w.pass = w.total = estimate_cfd(cfg.cfd).cell_steps / kCellStepsPerWork;
     return w;
   }
+  if (cfg.flexible_wing.enabled) {
+    w.pass = w.total = estimate_flexible_wing(cfg.flexible_wing).cell_steps / kCellStepsPerWork;
+    return w;
+  }
   const double per_average =
       2.0 * static_cast<double>(cfg.insect.wing.blades.size()) *
       (cfg.flight.enabled ? cfg.flight.samples_per_cycle : cfg.control.samples_per_cycle);
@@ -198,6 +203,8 @@ WorkEstimate estimate_work(const RunConfig &cfg) {
 RunResult run_spec(const RunConfig &cfg, const RunControl &control) {
   if (cfg.cfd.enabled)
     return run_cfd(cfg, control);
+  if (cfg.flexible_wing.enabled)
+    return run_flexible_wing(cfg, control);
   if (cfg.flight.enabled)
     return run_flight(cfg, control);
   if (cfg.control.enabled)

@@ -55,7 +55,8 @@ struct RunResult {
 // Blade-element evaluations a run may take (both wings, every step): `pass` is one pass over
 // the cycles (the size a server limits), `total` the worst case with every repetition (the
 // induced-velocity closure, the hinge's iterations and its cycles until periodic). A CFD run
-// counts one unit per kCellStepsPerWork cell steps (study/cfd_run.hpp).
+// and a flexible-wing CFD run count one unit per kCellStepsPerWork cell steps
+// (study/cfd_run.hpp, study/flexible_wing_run.hpp).
 struct WorkEstimate {
   double pass = 0;
   double total = 0;
@@ -65,8 +66,9 @@ WorkEstimate estimate_work(const RunConfig &cfg);
 // The rigid quasi-steady run: prescribed kinematics, sim.cycles cycles.
 RunResult run_quasi_steady(const RunConfig &cfg, const RunControl &control = {});
 
-// Any run spec: picks the pipeline the spec asks for (a passive feathering hinge, an impulse
-// disturbance, a bending analysis, or the rigid run) and runs it. The service and the command line
+// Any run spec: picks the pipeline the spec asks for (a CFD or flexible-wing CFD run, flight or
+// control, a passive feathering hinge, an impulse disturbance, a bending analysis, or the rigid
+// run) and runs it. The service and the command line
 // call this.
 RunResult run_spec(const RunConfig &cfg, const RunControl &control = {});
 

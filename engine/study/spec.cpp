@@ -797,6 +797,14 @@ RunConfig build_config(const Json &resolved, const std::filesystem::path &base_d
       throw SimError(ErrorKind::kInvalidInput, rd.problems);
     return cfg;
   }
+  // a flexible-wing CFD run (/flexible_wing): the strip of seed 001 in its own flow
+  if (rd.has("/flexible_wing")) {
+    read_flexible_wing(rd, cfg);
+    cfg.insect.name = rd.str_or("/name", "flexible wing");
+    if (!rd.problems.empty())
+      throw SimError(ErrorKind::kInvalidInput, rd.problems);
+    return cfg;
+  }
 
   // morphology
   cfg.insect.name = rd.str_or("/insect/name", rd.str_or("/name", "insect"));

@@ -7,6 +7,7 @@
 #include "cfd/bodies.hpp"
 #include "cfd/navier_stokes.hpp"
 #include "core/error.hpp"
+#include "flight/cfd_hover.hpp"
 #include "flight/pitch_control.hpp"
 #include "flight/stability.hpp"
 #include "flight/trim.hpp"
@@ -171,6 +172,18 @@ struct CfdConfig {
   cfd::Box<2> control_volume_box{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
 };
 
+// /flexible_wing: seed 001's 2D Navier-Stokes strip with a chordwise flexible (or rigid) wing
+// strongly coupled to the flow, its hover trim, stability derivatives and modes, the rigid
+// wing with the flexible wing's hover pitch schedule, free flight (flight/cfd_hover.hpp,
+// fsi/flexible_wing_flow.hpp; study/flexible_wing_run.hpp). Radians here (the spec's _deg
+// values converted); a run of its own kind, without insect, kinematics or /cfd.
+struct FlexibleWingConfig {
+  bool enabled = false;
+  FlexibleWingSetup setup;
+  FlapControls controls;   // the initial controls (the trim starts here)
+  CfdHoverOptions options; // progress and stop are set by the run
+};
+
 struct RunConfig {
   Json spec;         // the resolved spec (preset merged with the overrides)
   Insect insect;     // morphology with the blades actually used
@@ -189,6 +202,7 @@ struct RunConfig {
   FlightConfig flight;
   ControlConfig control;
   CfdConfig cfd;
+  FlexibleWingConfig flexible_wing;
 };
 
 // id -> preset document (embedded at build time from engine/study/presets/*.json)

@@ -88,5 +88,8 @@ void read_flight(Reader &rd, RunConfig &cfg);
 void read_control(Reader &rd, RunConfig &cfg, const std::filesystem::path &base_dir);
 // /cfd (study/cfd_spec.cpp): a run of its own kind, without insect and kinematics
 void read_cfd(Reader &rd, RunConfig &cfg);
+// /flexible_wing (study/flexible_wing_spec.cpp): a run of its own kind, without insect,
+// kinematics or /cfd
+void read_flexible_wing(Reader &rd, RunConfig &cfg);
 
 } // namespace wb

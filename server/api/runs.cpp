@@ -1,6 +1,7 @@
 // /v1/runs: submit, get (ETag, long poll), list (keyset pages), cancel, result, artifacts.
 #include "api/api.hpp"
 #include "study/cfd_run.hpp"
+#include "study/flexible_wing_run.hpp"
 #include "study/result_io.hpp"
 #include "study/run.hpp"
 #include "study/spec.hpp"
@@ -80,6 +81,12 @@ Api::Prepared Api::prepare_run(const json &spec, const std::string &where,
     if (!over.empty())
       fail(422, "Unprocessable Content", "the CFD run is larger than this server accepts",
            prefixed(over, where));
+  } else if (cfg.flexible_wing.enabled) { // the same limits, by its grid and wingbeats
+    const std::vector<Problem> over =
+        flexible_wing_limit_problems(cfg.flexible_wing, cfg_.max_cfd_memory_bytes, cfg_.max_work);
+    if (!over.empty())
+      fail(422, "Unprocessable Content",
+           "the flexible-wing CFD run is larger than this server accepts", prefixed(over, where));
   } else if (per_pass > cfg_.max_work)
     fail(422, "Unprocessable Content", "the run is larger than this server accepts",
          {{where + (cfg.hinge.enabled ? "/hinge/max_cycles" : "/simulation"),

@@ -110,7 +110,7 @@ TEST(NoAlloc, TimeLoopEveryPreset) {
   for (const auto &[id, doc] : presets()) {
     SCOPED_TRACE(id);
     const RunConfig cfg = load_config(Json{{"preset", id}}, ".");
-    if (cfg.cfd.enabled)
+    if (cfg.cfd.enabled || cfg.flexible_wing.enabled)
       continue; // a CFD preset has no wing (tests/cfd test the solver's allocations)
     const WingMotion motion(cfg.angles, cfg.body, cfg.insect.body.hinge_right_m);
     AeroOptions opt = cfg.aero;

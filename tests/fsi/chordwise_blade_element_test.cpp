@@ -8,10 +8,12 @@
 // (tests/support/alloc_counter.hpp: this is the one file of the executable that includes it).
 #include "fsi/chordwise_blade_element.hpp"
 #include "fsi/feathering_hinge.hpp"
+#include "fsi/flexible_wing_flow.hpp"
 
 #include "core/error.hpp"
 
 #include "support/alloc_counter.hpp"
+#include "support/flexible_wing.hpp"
 
 #include <gtest/gtest.h>
 
@@ -319,6 +321,29 @@ TEST(FeatheringHinge, StepDoesNotAllocate) {
     EXPECT_TRUE(std::isfinite(sink));
     EXPECT_EQ(n, 0);
   }
+}
+
+TEST(FlexibleWingFlow, CoupledStepDoesNotAllocate) {
+  // the 2D Navier-Stokes strip with the beam (fsi/flexible_wing_flow.hpp): flow checkpoint,
+  // beam copy, sub-iterations and the chord's mask, within a cycle after one warm-up cycle
+  FlexibleWingSetup s = wbtest::tiny_flexible_wing();
+  s.tolerance = 1e-9; // several sub-iterations per step
+  FlexibleWingFlow w(s, FlapControls{});
+  ASSERT_TRUE(w.run_cycles(1)) << w.failure();
+  for (int k = 0; k < 10; ++k)
+    ASSERT_TRUE(w.step()) << w.failure();
+  const long long flow0 = w.work_flow_steps();
+  Real sink = 0;
+  AllocationCounter counter;
+  for (int k = 0; k < 100; ++k) {
+    (void)w.step();
+    sink += w.sample().X_N;
+  }
+  const long long n = counter.stop();
+  ASSERT_TRUE(w.ok()) << w.failure();
+  EXPECT_GT(w.work_flow_steps() - flow0, 100); // the sub-iterations ran
+  EXPECT_TRUE(std::isfinite(sink));
+  EXPECT_EQ(n, 0);
 }
 
 } // namespace

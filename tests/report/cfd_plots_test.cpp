@@ -16,6 +16,7 @@ namespace wb::report::cfd_plots_test {
 namespace {
 
 using test_support::error_pointer;
+using test_support::plot_names;
 using test_support::small_plot;
 
 // the result document of a 3 s run of the coarse cylinder, computed once
@@ -31,15 +32,8 @@ const Json &cylinder() {
   return doc;
 }
 
-std::vector<std::string> names(const Json &doc) {
-  std::vector<std::string> out;
-  for (const auto &p : run_plot_catalog(doc))
-    out.push_back(p.name);
-  return out;
-}
-
 TEST(CfdPlots, CatalogHasForceCoefficientsAndVorticityOnly) {
-  const auto n = names(cylinder());
+  const auto n = plot_names(cylinder());
   EXPECT_EQ(n, (std::vector<std::string>{"force_coefficients", "vorticity"}));
   const auto cat = run_plot_catalog(cylinder());
   EXPECT_EQ(cat[0].quantities, (std::vector<std::string>{"drag_coefficient", "lift_coefficient"}));
@@ -102,7 +96,7 @@ TEST(CfdPlots, VorticityShowsTheBody) {
 TEST(CfdPlots, DocumentsWithoutTheirDataSayWhere) {
   Json doc = cylinder();
   doc["analysis"].erase("vorticity_snapshot");
-  EXPECT_EQ(names(doc), (std::vector<std::string>{"force_coefficients"}));
+  EXPECT_EQ(plot_names(doc), (std::vector<std::string>{"force_coefficients"}));
   EXPECT_EQ(error_pointer([&] { run_figure(doc, "vorticity", small_plot()); }),
             "/analysis/vorticity_snapshot");
   doc = cylinder();

@@ -1,10 +1,12 @@
 #pragma once
-// Helpers shared by the tests of engine/report (run_plots_test.cpp, flight_plots_test.cpp).
+// Helpers shared by the tests of engine/report (run_plots_test.cpp, flight_plots_test.cpp,
+// cfd_plots_test.cpp, flexible_wing_plots_test.cpp).
 #include "core/error.hpp"
 #include "report/run_plots.hpp"
 
 #include <gtest/gtest.h>
 #include <string>
+#include <vector>
 
 namespace wb::report::test_support {
 
@@ -29,6 +31,14 @@ template <class F> std::string error_pointer(F &&f) {
     return e.problems().empty() ? "(no problem)" : e.problems().front().pointer;
   }
   return "(no exception)";
+}
+
+// the names of the plots a result document offers, in catalogue order
+inline std::vector<std::string> plot_names(const Json &doc) {
+  std::vector<std::string> out;
+  for (const auto &p : run_plot_catalog(doc))
+    out.push_back(p.name);
+  return out;
 }
 
 } // namespace wb::report::test_support

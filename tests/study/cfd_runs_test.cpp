@@ -8,6 +8,7 @@
 #include "study/result_io.hpp"
 #include "study/run.hpp"
 #include "study/spec.hpp"
+#include "study/study_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -27,22 +28,8 @@ Json coarse(double duration_s = 4, Json outputs = Json::array({2.0, 4.0})) {
           {"cfd", {{"duration_s", duration_s}, {"output_times_s", outputs}}}};
 }
 
-std::vector<Problem> problems(const Json &spec) {
-  try {
-    load_config(spec, "");
-  } catch (const SimError &e) {
-    EXPECT_EQ(e.kind(), ErrorKind::kInvalidInput);
-    return e.problems();
-  }
-  return {};
-}
-
-bool has_at(const std::vector<Problem> &ps, const std::string &pointer) {
-  for (const auto &p : ps)
-    if (p.pointer == pointer)
-      return true;
-  return false;
-}
+using study_support::has_at;
+using study_support::problems;
 
 double num(const Json &s, const char *key) { return s.at(key).get<double>(); }
 

@@ -49,8 +49,9 @@ TEST(Spec, EveryPresetLoadsRunsAndMatchesTheResultSchema) {
   ASSERT_GE(presets().size(), 12u);
   for (const auto &[id, doc] : presets()) {
     EXPECT_TRUE(doc.contains("sources")) << id << " has no citations";
-    if (resolve_spec({{"preset", id}}).contains("cfd"))
-      continue; // CFD presets: tests/study/cfd_runs_test.cpp
+    const Json resolved = resolve_spec({{"preset", id}});
+    if (resolved.contains("cfd") || resolved.contains("flexible_wing"))
+      continue; // CFD presets: tests/study/cfd_runs_test.cpp, flexible_wing_runs_test.cpp
     Json spec{{"preset", id}, {"simulation", {{"steps_per_cycle", 100}}}};
     const RunConfig cfg = load_config(spec, ".");
     const RunResult r = run_quasi_steady(cfg);

@@ -1,0 +1,162 @@
+// wb_seed001_hover: seed 001's flexible-versus-rigid hover comparison from the 2D
+// Navier-Stokes strip (flight/cfd_hover.hpp), as a recorded validation command
+// (docs/CFD.md "Flexible wing", tests/validation/recorded/flexible_wing.md).
+//
+//   wb_seed001_hover [--ppd N] [--ratio F] [--startup N] [--settle N] [--average N]
+//                    [--trim-iterations N] [--free-flight N] [--no-rigid] [--threads N] out.md
+//
+// Writes a markdown report: trim, the nine derivatives of each wing beside seed 001's, the
+// eigenvalues and the wall time; progress goes to stderr.
+#include "flight/cfd_hover.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+using namespace wb;
+
+namespace {
+
+constexpr Real kDeg = 180 / kPi;
+
+void wing_rows(std::FILE *f, const char *name, const CfdWingAnalysis &a) {
+  std::fprintf(f, "\n### %s wing\n\n", name);
+  std::fprintf(f,
+               "- trimmed: %s; Z = %.2f deg, beta = %.2f deg, zeta_phi = %.2f deg; residuals "
+               "X/W %.4f, (-Z-W)/W %.4f, M/(W R) %.4f\n",
+               a.trimmed ? "yes" : "no", a.controls.amplitude_rad * kDeg,
+               a.controls.stroke_plane_rad * kDeg, a.controls.offset_rad * kDeg, a.residuals[0],
+               a.residuals[1], a.residuals[2]);
+  std::fprintf(f, "- passive pitch over the hover cycle: %.1f to %.1f deg; max |v_TE|/c %.2f\n",
+               a.hover.pitch_min_rad * kDeg, a.hover.pitch_max_rad * kDeg,
+               a.hover.max_te_deflection_over_chord);
+  std::fprintf(f,
+               "- sub-iterations per step %.3f, largest interface residual %.2g chords, "
+               "%lld steps\n",
+               a.mean_subiterations, a.max_residual, a.steps);
+  std::fprintf(f, "- trim history:");
+  for (const auto &t : a.trim_history)
+    std::fprintf(f, " (%.2f, %.2f, %.2f | %.3f, %.3f, %.3f)", t.controls.amplitude_rad * kDeg,
+                 t.controls.stroke_plane_rad * kDeg, t.controls.offset_rad * kDeg, t.residuals[0],
+                 t.residuals[1], t.residuals[2]);
+  std::fprintf(f, "\n\n| derivative | value | unit | per mass (X, Z over m; M over I_yy) |\n"
+                  "|---|---|---|---|\n");
+  for (int i = 0; i < 9; ++i)
+    std::fprintf(f, "| %s | %.4g | %s | %.4g |\n", kLongitudinalDerivativeNames[i],
+                 a.derivatives[static_cast<std::size_t>(i)], kLongitudinalDerivativeUnits[i],
+                 a.derivatives_per_mass[static_cast<std::size_t>(i)]);
+  std::fprintf(f, "\nEigenvalues of A (seed 001 eq. 2.4), 1/s and per wingbeat:\n\n");
+  for (const auto &m : a.modes)
+    std::fprintf(f, "- %.4g %s %.4gi 1/s (%.4g %s %.4gi per wingbeat): %s\n", m.eigenvalue.real(),
+                 m.conjugate_pair ? "±" : "+", std::abs(m.eigenvalue.imag()),
+                 m.eigenvalue_per_cycle.real(), m.conjugate_pair ? "±" : "+",
+                 std::abs(m.eigenvalue_per_cycle.imag()), to_string(m.kind).c_str());
+  std::fprintf(f, "\nstable: %s; unstable oscillatory pairs: %d\n", a.stable ? "yes" : "no",
+               a.unstable_oscillatory_pairs);
+  if (!a.free_flight.empty()) {
+    std::fprintf(f, "\nFree flight from the trimmed hover (end of each cycle):\n\n"
+                    "| cycle | x [mm] | y [mm] | theta [deg] | u [m/s] | w [m/s] | q [rad/s] |\n"
+                    "|---|---|---|---|---|---|---|\n");
+    for (const auto &c : a.free_flight)
+      std::fprintf(f, "| %d | %.4f | %.4f | %.3f | %.4f | %.4f | %.4f |\n", c.cycle + 1,
+                   c.body.x_m * 1e3, c.body.y_m * 1e3, c.body.theta_rad * kDeg, c.body.u_m_s,
+                   c.body.w_m_s, c.body.q_rad_s);
+  }
+}
+
+} // namespace
+
+int main(int argc, char **argv) {
+  FlexibleWingSetup s;
+  CfdHoverOptions o;
+  const char *out = nullptr;
+  for (int i = 1; i < argc; ++i) {
+    auto next = [&]() -> const char * {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "%s needs a value\n", argv[i]);
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (!std::strcmp(argv[i], "--ppd"))
+      s.cells_per_chord = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--ratio"))
+      s.frequency_ratio = std::atof(next());
+    else if (!std::strcmp(argv[i], "--startup"))
+      o.startup_cycles = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--settle"))
+      o.settle_cycles = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--average"))
+      o.average_cycles = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--trim-iterations"))
+      o.max_trim_iterations = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--free-flight"))
+      o.free_flight_cycles = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--no-rigid"))
+      o.rigid_comparison = false;
+    else if (!std::strcmp(argv[i], "--threads"))
+      s.threads = std::atoi(next());
+    else if (argv[i][0] == '-') {
+      std::fprintf(stderr, "unknown option %s\n", argv[i]);
+      return 2;
+    } else
+      out = argv[i];
+  }
+  if (!out) {
+    std::fprintf(stderr, "usage: wb_seed001_hover [options] out.md (see the source)\n");
+    return 2;
+  }
+  o.progress = [](const std::string &stage, Real fr) {
+    static std::string last;
+    if (stage != last)
+      std::fprintf(stderr, "[%3.0f%%] %s\n", 100 * fr, stage.c_str());
+    last = stage;
+  };
+  CfdHoverResult r;
+  try {
+    r = analyse_cfd_hover(s, FlapControls{}, o);
+  } catch (const std::exception &e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  }
+  std::FILE *f = std::fopen(out, "w");
+  if (!f) {
+    std::fprintf(stderr, "cannot write %s\n", out);
+    return 1;
+  }
+  const auto &sc = r.scales;
+  std::fprintf(f, "## Seed 001 hover from the 2D strip: %d cells per chord, f/f1 = %.3f\n\n",
+               s.cells_per_chord, sc.frequency_ratio);
+  std::fprintf(f,
+               "U = %.4g m/s, Re = %.1f, k = %.4f, E = %.3g Pa, Pi0 = %.4g, Pi1 = %.4g; grid "
+               "%d x %d, %d steps per cycle; startup %d, settle %d, average %d cycles; "
+               "du = %.3g U, dq = %.3g x 2 pi f; wall %.0f s%s%s\n",
+               sc.reference_velocity_m_s, sc.reynolds, sc.reduced_frequency, sc.youngs_modulus_Pa,
+               sc.pi0, sc.pi1, sc.cells_x, sc.cells_y, sc.steps_per_cycle, o.startup_cycles,
+               o.settle_cycles, o.average_cycles, o.velocity_fraction, o.rate_fraction, r.wall_s,
+               r.ok ? "" : "; FAILED: ", r.ok ? "" : r.failure.c_str());
+  if (r.flexible.done)
+    wing_rows(f, "Flexible", r.flexible);
+  if (r.rigid.done)
+    wing_rows(f, "Rigid (the flexible wing's hover pitch schedule)", r.rigid);
+  if (r.flexible.done && r.rigid.done) {
+    std::fprintf(f, "\n### Against seed 001 (f/f1 = 0.41; units as printed)\n\n"
+                    "| | flexible | rigid | flexible / rigid | seed 001 flexible | seed 001 rigid "
+                    "| seed 001 ratio |\n|---|---|---|---|---|---|---|\n");
+    const Real xf = r.flexible.derivatives_per_mass[0], xr = r.rigid.derivatives_per_mass[0];
+    const Real mf = r.flexible.derivatives_per_mass[8], mr = r.rigid.derivatives_per_mass[8];
+    std::fprintf(f, "| X_u/m [1/s] | %.4g | %.4g | %.3g | -120.3 | -19.0 | 6.33 |\n", xf, xr,
+                 xf / xr);
+    std::fprintf(f,
+                 "| M_q/I_yy [1/s per rad/s] | %.4g | %.4g | %.3g | -114.4 | -66.3 | "
+                 "1.73 |\n",
+                 mf, mr, mf / mr);
+    std::fprintf(f,
+                 "| largest real part [1/s] | %.4g | %.4g | | < 0 (all stable) | > 0 "
+                 "(unstable pair) | |\n",
+                 r.flexible.max_real_part_per_s, r.rigid.max_real_part_per_s);
+  }
+  std::fclose(f);
+  return r.ok ? 0 : 1;
+}

@@ -1,0 +1,124 @@
+// Hover trim, derivatives and modes from the 2D Navier-Stokes strip with the flexible wing
+// (engine/flight/cfd_hover.hpp), at a small grid (8 cells per chord): the book-keeping of
+// the analysis. The physics at resolution is the recorded seed 001 comparison
+// (docs/VALIDATION.md, docs/CFD.md "Flexible wing").
+#include "flight/cfd_hover.hpp"
+
+#include "support/flexible_wing.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+namespace wb {
+namespace {
+
+FlexibleWingSetup tiny() { return wbtest::tiny_flexible_wing(); }
+
+CfdHoverOptions quick() {
+  CfdHoverOptions o;
+  o.startup_cycles = 1;
+  o.settle_cycles = 0;
+  o.average_cycles = 1;
+  o.trim = false;
+  o.chord_snapshots = 4;
+  return o;
+}
+
+TEST(CfdHover, RunsTheCyclesItsEstimateCounts) {
+  CfdHoverOptions o = quick();
+  o.free_flight_cycles = 1;
+  const FlexibleWingSetup s = tiny();
+  const CfdHoverResult r = analyse_cfd_hover(s, FlapControls{}, o);
+  ASSERT_TRUE(r.ok) << r.failure;
+  const long long n = r.scales.steps_per_cycle;
+  EXPECT_EQ(r.flexible.steps + r.rigid.steps, cfd_hover_cycles(o) * n);
+  // startup 1, derivatives 6 x 1, free flight 1, per wing
+  EXPECT_EQ(r.flexible.steps, 8 * n);
+  EXPECT_EQ(r.rigid.steps, 8 * n);
+  EXPECT_EQ(r.flexible.free_flight.size(), 1u);
+  EXPECT_EQ(r.flexible.hover_chords.size(), 4u);
+  EXPECT_EQ(r.flexible.perturbed_chords.size(), 4u);
+  EXPECT_EQ(r.flexible.hover_chords[0].size(), static_cast<std::size_t>(s.elements + 1));
+}
+
+TEST(CfdHover, RigidWingFliesTheFlexibleWingsHoverPitch) {
+  CfdHoverOptions o = quick();
+  o.derivatives = false;
+  const CfdHoverResult r = analyse_cfd_hover(tiny(), FlapControls{}, o);
+  ASSERT_TRUE(r.ok) << r.failure;
+  const auto &f = r.flexible.hover_samples, &g = r.rigid.hover_samples;
+  ASSERT_EQ(f.size(), g.size());
+  Real amplitude = 0;
+  for (std::size_t k = 0; k < f.size(); ++k) {
+    // the same phase of the same kinematics; the spline interpolates its knots exactly
+    EXPECT_NEAR(std::fmod(f[k].tau, 1.0), std::fmod(g[k].tau, 1.0), 1e-9);
+    EXPECT_NEAR(g[k].passive_pitch_rad, f[k].passive_pitch_rad, 1e-9) << k;
+    amplitude = std::max(amplitude, std::abs(f[k].passive_pitch_rad));
+  }
+  EXPECT_GT(amplitude, 0.2);
+  EXPECT_NEAR(r.rigid.mean_subiterations, 1.0, 1e-12);
+  EXPECT_GT(r.flexible.mean_subiterations, 1.0);
+}
+
+TEST(CfdHover, DerivativesBuildSeed001sSystemMatrix) {
+  const FlexibleWingSetup s = tiny();
+  CfdHoverOptions o = quick();
+  o.rigid_comparison = false;
+  const CfdHoverResult r = analyse_cfd_hover(s, FlapControls{}, o);
+  ASSERT_TRUE(r.ok) << r.failure;
+  const auto &a = r.flexible;
+  for (Real d : a.derivatives)
+    EXPECT_TRUE(std::isfinite(d));
+  // seed 001 eq. 2.4 (flight-dynamics axes, theta0 = 0)
+  EXPECT_DOUBLE_EQ(a.A(0, 0), a.derivatives[0] / s.mass_kg);
+  EXPECT_DOUBLE_EQ(a.A(1, 1), a.derivatives[4] / s.mass_kg);
+  EXPECT_DOUBLE_EQ(a.A(2, 2), a.derivatives[8] / s.Iyy_kg_m2);
+  EXPECT_DOUBLE_EQ(a.A(0, 3), -s.gravity_m_s2);
+  EXPECT_DOUBLE_EQ(a.A(3, 2), 1.0);
+  EXPECT_DOUBLE_EQ(a.derivatives_per_mass[6], a.derivatives[6] / s.Iyy_kg_m2);
+  int count = 0;
+  for (const auto &m : a.modes)
+    count += m.conjugate_pair ? 2 : 1;
+  EXPECT_EQ(count, 4);
+  EXPECT_EQ(a.stable, a.max_real_part_per_s < 0);
+  // a horizontal perturbation is resisted: the wing meets a faster relative wind on the stroke
+  // against it (seed 001 §3.3.1, station a)
+  EXPECT_LT(a.derivatives[0], 0);
+}
+
+TEST(CfdHover, TrimMovesTheLiftTowardsTheWeight) {
+  CfdHoverOptions o = quick();
+  o.startup_cycles = 2;
+  o.settle_cycles = 1;
+  o.trim = true;
+  o.max_trim_iterations = 2;
+  o.max_step_rad = 10 * kPi / 180;
+  o.derivatives = false;
+  o.rigid_comparison = false;
+  FlapControls c;
+  c.amplitude_rad = 55 * kPi / 180; // lift about (55/72)^2 of the weight
+  const CfdHoverResult r = analyse_cfd_hover(tiny(), c, o);
+  ASSERT_TRUE(r.ok) << r.failure;
+  const auto &h = r.flexible.trim_history;
+  ASSERT_GE(h.size(), 3u);
+  // the vertical residual (-Z - W) / W starts well below zero and shrinks
+  EXPECT_LT(h[1].residuals[1], -0.2);
+  EXPECT_LT(std::abs(r.flexible.residuals[1]), 0.8 * std::abs(h[1].residuals[1]));
+  EXPECT_GT(r.flexible.controls.amplitude_rad, c.amplitude_rad);
+}
+
+TEST(CfdHover, StopAbandonsTheAnalysis) {
+  CfdHoverOptions o = quick();
+  int calls = 0;
+  o.progress = [&](const std::string &, Real) { ++calls; };
+  o.stop = [&] { return calls >= 2; };
+  const CfdHoverResult r = analyse_cfd_hover(tiny(), FlapControls{}, o);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.failure, "stopped");
+  EXPECT_EQ(calls, 2);
+}
+
+} // namespace
+} // namespace wb
