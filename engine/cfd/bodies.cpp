@@ -214,6 +214,11 @@ void ChordBody2::add_face_load(const VecD<2> &x, const VecD<2> &f) { spread(x, f
 
 void ChordBody2::add_inside_momentum(const VecD<2> &x, const VecD<2> &m) { spread(x, m, inside_); }
 
+void ChordBody2::shift_inside_momentum(const VecD<2> &x, const VecD<2> &m) {
+  if (inside_started_)
+    spread(x, m, inside_prev_);
+}
+
 void ChordBody2::end_loads(Real dt) {
   if (!inside_started_) {
     inside_prev_ = inside_;

@@ -52,6 +52,12 @@ public:
     (void)m;
   }
   virtual void end_loads(Real dt) { (void)dt; }
+  // the inside fluid's momentum at the last step's end changed by m at x (a uniform velocity
+  // added to the flow, FlowSolver::add_uniform_velocity)
+  virtual void shift_inside_momentum(const VecD<dim> &x, const VecD<dim> &m) {
+    (void)x;
+    (void)m;
+  }
 };
 
 // rigid pose in 2D: centre [m], angle [rad] (body xi axis from the global x axis,
@@ -135,6 +141,7 @@ public:
   void add_face_load(const VecD<2> &x, const VecD<2> &f) override;
   void add_inside_momentum(const VecD<2> &x, const VecD<2> &m) override;
   void end_loads(Real dt) override;
+  void shift_inside_momentum(const VecD<2> &x, const VecD<2> &m) override;
   // point forces of the fluid on the chord at its points, last step [N/m per unit span]
   const std::vector<Eigen::Vector2d> &nodal_loads() const { return load_; }
 

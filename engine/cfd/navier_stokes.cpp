@@ -585,6 +585,20 @@ template <int dim> void FlowSolver<dim>::add_uniform_velocity(const VecD<dim> &d
   for (int a = 0; a < dim; ++a)
     for (Real &x : u_[static_cast<std::size_t>(a)])
       x += du[a];
+  // the fluid inside the masks moves with the rest: its momentum at the last step's end
+  // changes too, or the next step would book the shift as a force on the bodies
+  const Real rho_dv = cfg_.density_kg_m3 * grid_.cell_volume();
+  for (int a = 0; a < dim; ++a)
+    for (const auto &e : pen_[static_cast<std::size_t>(a)]) {
+      const std::size_t b = static_cast<std::size_t>(e.body);
+      VecD<dim> mv = VecD<dim>::Zero();
+      mv[a] = rho_dv * e.chi * du[a];
+      const VecD<dim> x = grid_.face(cell_index(grid_, e.index), a);
+      carry_prev_[b].force += mv;
+      carry_prev_[b].moment += cross3<dim>(x - bodies_[b]->reference_point(), mv);
+      if (sampling_[b])
+        bodies_[b]->shift_inside_momentum(x, mv);
+    }
 }
 
 template <int dim> void FlowSolver<dim>::save(Checkpoint &cp) const {

@@ -52,11 +52,14 @@ public:
 
   // runs n cycles, reporting progress and checking the stop flag every cycle
   void cycles(FlexibleWingFlow &w, int n, const std::string &stage) {
+    const int N = w.scales().steps_per_cycle;
     for (int i = 0; i < n; ++i) {
-      if (o_.stop && o_.stop())
-        throw Stopped{};
-      if (!w.run_cycles(1))
-        throw FlowFailed{w.failure()};
+      for (int k = 0; k < N; ++k) {
+        if (k % 64 == 0 && o_.stop && o_.stop())
+          throw Stopped{};
+        if (!w.step())
+          throw FlowFailed{w.failure()};
+      }
       ++done_;
       if (o_.progress)
         o_.progress(stage,
@@ -163,26 +166,26 @@ void trim(Context &cx, FlexibleWingFlow &w, CfdWingAnalysis &a, const std::strin
   }
   a.controls = as_controls(best_x);
   a.residuals = best_r;
-  a.trimmed = done(best_r);
-  // continue from the best controls (the flow adapts over the settle cycles)
-  if (best_x != x)
-    evaluate(cx, w, a.controls, stage + ": best");
+  // continue from the best controls (the flow adapts over the settle cycles); the residuals
+  // are then those of the state the derivatives start from
+  if (best_x != x) {
+    a.residuals = evaluate(cx, w, a.controls, stage + ": best");
+    a.trim_history.push_back({a.controls, a.residuals});
+  }
+  a.trimmed = done(a.residuals);
 }
 
 // mean body-axis loads with the body in a perturbed state over the settle and averaging
 // cycles, from checkpoint cp: a velocity as a wind (the body held, the air moving at -V:
 // Galilean, and the wing stays in the box), a pitch rate as the body turning about its centre
-// of mass, timed so that the attitude passes its trim value at the middle of the averaging
-// window
+// of mass from the trim attitude
 Means perturbed(Context &cx, FlexibleWingFlow &w, const FlexibleWingFlow::Checkpoint &cp, Real du,
                 Real dw, Real dq, const std::string &stage, std::vector<std::vector<V2>> *chords) {
   w.restore(cp);
   const auto &o = cx.o;
   BodyPlaneState s = w.body();
-  const Real window = (o.settle_cycles + 0.5 * o.average_cycles) / cx.setup.frequency_hz;
   s.u_m_s = s.w_m_s = 0;
-  s.q_rad_s = dq;
-  s.theta_rad -= dq * window;
+  s.q_rad_s = dq; // from the trim attitude, continuously
   w.set_body(s, BodyMode::kPrescribed);
   // body-axis velocity (du forward, dw down) as the opposite wind in the global plane
   const Real c = std::cos(s.theta_rad), sn = std::sin(s.theta_rad);

@@ -9,11 +9,8 @@
 // hover, both signs from the same flow state: X_u = [X(+du) - X(-du)] / (2 du) and so on,
 // du = fraction x U, dq = fraction x 2 pi f. A velocity perturbation is a wind -du with the
 // body held (FlexibleWingFlow::set_wind: Galilean, and the wing stays in the box); a
-// pitch-rate case turns the body at dq about its centre of mass (BodyMode::kPrescribed),
-// timed so that the attitude passes zero at the middle of the averaging window (its linear
-// effect averages out). The loads are the aerodynamic ones
-// in body axes (x forward, z down, nose-up M); A is flight/stability's longitudinal_matrix
-// with theta0 = 0 (seed 001 eq. 2.4) and the modes flight/modes.
+// pitch-rate case turns the body at dq about its centre of mass from the trim attitude
+// (BodyMode::kPrescribed; over 5 cycles it turns by 0.31 rad at the default dq).
 //
 // Trim (seed 001 §2.1): the residuals r = (X / W, (-Z - W) / W, M / (W R)) of the cycle means
 // are driven below the tolerance over (Z, beta, zeta_phi) by Newton steps with a
@@ -112,7 +109,7 @@ struct CfdHoverResult {
 CfdHoverResult analyse_cfd_hover(const FlexibleWingSetup &setup, const FlapControls &initial,
                                  const CfdHoverOptions &options);
 
-// the cost in flow steps (sub-iterations counted once) the options imply, for estimates
+// the flapping cycles the options imply (an upper bound when trimming), for estimates
 long long cfd_hover_cycles(const CfdHoverOptions &options);
 
 } // namespace wb

@@ -45,6 +45,15 @@ struct FlexibleWingFlow::Kin {
   Real tau = 0;
 };
 
+Real FlexibleWingFlow::cycle_steps(const FlexibleWingSetup &S, const FlapControls &c) {
+  const Real U = 2 * kPi * S.frequency_hz * S.r2_m * c.amplitude_rad;
+  const Real h = S.chord_m / S.cells_per_chord;
+  // advective: the speed bound 2 U at the target CFL; viscous: the explicit limit of the
+  // solver's default viscous number 0.5, dt nu 2 dim / h^2 = 0.5 (cfd/navier_stokes.hpp)
+  const Real dt = std::min(S.cfl * h / (2 * U), 0.5 * h * h / (4 * S.air_viscosity_m2_s));
+  return std::ceil(1 / (S.frequency_hz * dt));
+}
+
 Jet FlexibleWingFlow::flapping_angle(Real t_s, Real frequency_hz, Real K, const FlapControls &c) {
   // seed 001 eq. 2.1
   const Real a = 2 * kPi * frequency_hz, A = std::asin(K);
@@ -123,7 +132,11 @@ FlexibleWingFlow::FlexibleWingFlow(const FlexibleWingSetup &setup, const FlapCon
     bad("domain_height_chords", "must hold both sponges and 4 chords");
   if (static_cast<double>(sc.cells_x) * sc.cells_y > 6.7e7)
     bad("cells_per_chord", "the grid exceeds 6.7e7 cells");
-  sc.steps_per_cycle = static_cast<int>(std::ceil(2 * U / (S.cfl * sc.h_m * f))); // speed bound 2 U
+  const Real steps = cycle_steps(S, controls);
+  if (!(steps <= kMaxStepsPerCycle))
+    bad("cfl", "gives " + std::to_string(steps) + " steps per cycle, more than " +
+                   std::to_string(kMaxStepsPerCycle) + " (raise cfl or lower cells_per_chord)");
+  sc.steps_per_cycle = static_cast<int>(steps);
   sc.dt_s = 1 / (f * sc.steps_per_cycle);
 
   // flow
@@ -157,6 +170,9 @@ FlexibleWingFlow::FlexibleWingFlow(const FlexibleWingSetup &setup, const FlapCon
       bad("thickness_over_chord", "must be positive");
     if (!positive(S.wing_density_kg_m3))
       bad("wing_density_kg_m3", "must be positive");
+    if (S.spectral_radius != 1)
+      bad("spectral_radius", "must be 1 (Newmark's average acceleration: the coupling's "
+                             "candidate velocities use its relation)");
     sc.pi0 = beam_pi0(S.wing_density_kg_m3 / S.air_density_kg_m3, S.thickness_over_chord,
                       sc.reduced_frequency);
     if (S.youngs_modulus_Pa > 0) {
@@ -244,11 +260,19 @@ void FlexibleWingFlow::set_body(const BodyPlaneState &s, BodyMode mode) {
   body_ = s;
   mode_ = mode;
   const V2 V = body_to_global(s.theta_rad, s.u_m_s, s.w_m_s);
-  const V2 a =
-      mode == BodyMode::kPrescribed ? V2(s.q_rad_s * perp(V)) : V2(0, -setup_.gravity_m_s2);
+  V2 a;
+  Real qd = 0;
+  if (mode == BodyMode::kPrescribed) {
+    a = s.q_rad_s * perp(V);
+  } else { // the loads of the last step (the lag of the explicit body update)
+    a = V2(sample_.force_X_N, sample_.force_Y_N) / setup_.mass_kg - V2(0, setup_.gravity_m_s2);
+    qd = sample_.M_N_m / setup_.Iyy_kg_m2;
+  }
   body_accel_[0] = a.x();
   body_accel_[1] = a.y();
-  body_accel_[2] = 0;
+  body_accel_[2] = qd;
+  // the chord where the new state puts it now: the next step moves it from there
+  chord_line(kinematics(time()), line_x_, line_v_, setup_.frequency_hz * time());
 }
 
 void FlexibleWingFlow::set_wind(const V2 &wind_m_s) {
@@ -384,8 +408,10 @@ bool FlexibleWingFlow::step() {
   drive.d2h = k1.a_le.dot(k1.e_s) / (c * f * f);
   drive.d2theta = k1.g2 / (f * f);
 
-  flow_->save(*flow_cp_);
-  *chord_saved_ = *chord_;
+  if (beam_) { // sub-iterations restart from here
+    flow_->save(*flow_cp_);
+    *chord_saved_ = *chord_;
+  }
   Eigen::VectorXd &d = d_;
   int iterations = 0;
   Real residual = 0;
@@ -619,15 +645,19 @@ void FlexibleWingFlow::save(Checkpoint &cp) const {
   cp.sample = sample_;
   cp.building_samples = building_samples_;
   cp.building_chords = building_chords_;
+  cp.cycle_samples = cycle_samples_;
+  cp.cycle_chords = cycle_chords_;
   cp.cycles = cycles_;
   cp.unconverged = unconverged_in_cycle_;
   std::copy(building_du_, building_du_ + 3, cp.building_du);
 }
 
 void FlexibleWingFlow::restore(const Checkpoint &cp) {
+  if (!cp.chord || (beam_ && !cp.beam))
+    return; // never saved: nothing to restore
   flow_->restore(cp.flow);
   *chord_ = *cp.chord;
-  if (beam_ && cp.beam)
+  if (beam_)
     *beam_ = *cp.beam;
   from_ = cp.from;
   to_ = cp.to;
@@ -646,6 +676,8 @@ void FlexibleWingFlow::restore(const Checkpoint &cp) {
   sample_ = cp.sample;
   building_samples_ = cp.building_samples;
   building_chords_ = cp.building_chords;
+  cycle_samples_ = cp.cycle_samples;
+  cycle_chords_ = cp.cycle_chords;
   cycles_ = cp.cycles;
   unconverged_in_cycle_ = cp.unconverged;
   std::copy(cp.building_du, cp.building_du + 3, building_du_);

@@ -19,13 +19,16 @@
 // (ChordwiseBeam::fitted_chord_angle), positive with the trailing edge towards +e_s.
 // The deflected chord is mapped inextensibly: it turns by psi = atan(dv/dx) along its length
 // (positions by the trapezoid rule over the elements; eta = v for small deflections), so
-// the large passive pitch of seed 001 (40-50 deg) does not stretch it. The beam itself is
+// the large passive pitch (40-60 deg) does not stretch it. The beam itself is
 // linear (seed 001 eq. A3) and takes the fluid load's component along the deformed chord's
 // normal (a follower load; e_y for small slopes).
 //
 // Rigid wing for comparison (seed 001 §3.3.1): a straight chord turned about the leading edge
 // by a prescribed pitch schedule delta(tau) (radians from e_c, tau = f t mod 1), typically the
 // flexible wing's passive pitch of its trimmed hover.
+//
+// Time step: fixed, N = ceil(1 / (f dt)) per cycle with dt the smaller of the advective bound
+// (2 U at the target cfl) and the explicit viscous limit (cycle_steps).
 //
 // Coupling, per time step (Dirichlet-Neumann, strong): the beam is predicted with the last
 // load; then repeatedly the flow steps from its checkpoint with the chord moving from the
@@ -100,7 +103,7 @@ struct FlexibleWingSetup {
   Real thickness_over_chord = 1.5e-3; // h_s / c [-]
   Real wing_density_kg_m3 = 1000;     // rho_w
   int elements = 16;
-  Real spectral_radius = 1; // generalized-alpha rho_inf (1: Newmark; restores exactly)
+  Real spectral_radius = 1; // generalized-alpha rho_inf; must be 1 here (Newmark's relation)
   // rigid wing: pitch delta(tau) from e_c at uniform phases tau = k / n of one cycle [rad]
   std::vector<Real> pitch_schedule_rad;
   // flow grid
@@ -179,7 +182,9 @@ public:
   // Sets the controls, blended in over `ramp_cycles` cycles from the current ones (smooth in
   // position, velocity and acceleration; 0: at once).
   void set_controls(const FlapControls &c, Real ramp_cycles = 1);
-  // Sets the body's state and mode from the current time on.
+  // Sets the body's state and mode from the current time on; the chord is placed where the
+  // new state puts it (give a continuous state: a jump in pose moves the chord at once). Free
+  // flight starts with the last step's loads.
   void set_body(const BodyPlaneState &s, BodyMode mode);
   // Sets the air's velocity far from the wing (global X, Y [m/s]; zero: still air): the
   // sponge imposes it and the whole flow is shifted by the change at once (a Galilean change
@@ -188,8 +193,7 @@ public:
   const Eigen::Vector2d &wind() const { return wind_; }
 
   // One coupled step; false on failure (failure() says why: divergence, NaN, the chord
-  // leaving the domain's interior, a beam deflection beyond the chord's length). Records
-  // the sample and, at a cycle's end, the cycle.
+  // leaving the domain's interior). Records the sample and, at a cycle's end, the cycle.
   bool step();
   // Runs whole cycles (steps_per_cycle steps each); false on failure.
   bool run_cycles(int n);
@@ -224,6 +228,10 @@ public:
   bool ok() const { return failure_.empty(); }
   const std::string &failure() const { return failure_; }
 
+  // time steps per flapping cycle the setup gives at controls c: the advective bound (2 U at
+  // the target cfl) and the viscous limit (as a real number, before the cap)
+  static Real cycle_steps(const FlexibleWingSetup &setup, const FlapControls &c);
+  static constexpr int kMaxStepsPerCycle = 200000;
   // seed 001 eq. 2.1 at time t for controls c: zeta [rad] and its first two time derivatives
   static Jet flapping_angle(Real t_s, Real frequency_hz, Real K, const FlapControls &c);
 
@@ -288,6 +296,8 @@ struct FlexibleWingFlow::Checkpoint {
   FlexibleWingSample sample;
   std::vector<FlexibleWingSample> building_samples;
   std::vector<std::vector<Eigen::Vector2d>> building_chords;
+  std::vector<FlexibleWingSample> cycle_samples;
+  std::vector<std::vector<Eigen::Vector2d>> cycle_chords;
   std::vector<FlexibleWingCycle> cycles;
 };
 

@@ -275,9 +275,8 @@ FlexibleWingEstimate estimate_flexible_wing(const FlexibleWingConfig &c) {
   // the grid and the time step as FlexibleWingFlow's constructor makes them
   e.cells_x = static_cast<int>(std::lround(S.domain_width_chords * S.cells_per_chord / 2.0) * 2);
   e.cells_y = static_cast<int>(std::lround(S.domain_height_chords * S.cells_per_chord / 2.0) * 2);
-  const Real h = S.chord_m / S.cells_per_chord;
-  const Real U = 2 * kPi * S.frequency_hz * S.r2_m * c.controls.amplitude_rad;
-  e.steps_per_cycle = static_cast<int>(std::ceil(2 * U / (S.cfl * h * S.frequency_hz)));
+  e.steps_per_cycle = static_cast<int>(std::min<Real>(FlexibleWingFlow::cycle_steps(S, c.controls),
+                                                      FlexibleWingFlow::kMaxStepsPerCycle));
   e.solver_bytes = static_cast<double>(cfd::FlowSolver<2>::estimate_bytes({e.cells_x, e.cells_y}));
   e.bytes = 2 * e.solver_bytes; // the solver and the checkpoints of the coupling and analysis
   // analyse_cfd_hover re-trims the rigid wing only when it trims at all

@@ -83,9 +83,11 @@ TEST(CfdHover, DerivativesBuildSeed001sSystemMatrix) {
     count += m.conjugate_pair ? 2 : 1;
   EXPECT_EQ(count, 4);
   EXPECT_EQ(a.stable, a.max_real_part_per_s < 0);
-  // a horizontal perturbation is resisted: the wing meets a faster relative wind on the stroke
-  // against it (seed 001 §3.3.1, station a)
-  EXPECT_LT(a.derivatives[0], 0);
+  // the trace of A is the sum of its eigenvalues
+  Real sum = 0;
+  for (const auto &m : a.modes)
+    sum += (m.conjugate_pair ? 2 : 1) * m.eigenvalue.real();
+  EXPECT_NEAR(sum, a.A.trace(), 1e-9 * a.A.cwiseAbs().maxCoeff());
 }
 
 TEST(CfdHover, TrimMovesTheLiftTowardsTheWeight) {

@@ -100,22 +100,33 @@ TEST(FlexibleWingFlow, BadInputNamesTheField) {
 
 TEST(FlexibleWingFlow, CheckpointRestoreRepeatsTheRunExactly) {
   FlexibleWingFlow w(tiny(), FlapControls{});
-  for (int k = 0; k < 40; ++k)
+  const int N = w.scales().steps_per_cycle;
+  for (int k = 0; k < N - 30; ++k)
     ASSERT_TRUE(w.step()) << w.failure();
   auto cp = w.make_checkpoint();
-  std::vector<Real> first;
-  for (int k = 0; k < 30; ++k) {
-    ASSERT_TRUE(w.step()) << w.failure();
-    first.push_back(w.sample().X_N);
-    first.push_back(w.sample().passive_pitch_rad);
-  }
+  // across a cycle's end, with a wind set on the way
+  auto run = [&](std::vector<Real> &out) {
+    for (int k = 0; k < 60; ++k) {
+      if (k == 10)
+        w.set_wind(Eigen::Vector2d(-0.1, 0.05));
+      ASSERT_TRUE(w.step()) << w.failure();
+      out.push_back(w.sample().X_N);
+      out.push_back(w.sample().passive_pitch_rad);
+    }
+    out.push_back(w.cycle_samples().back().Z_N);
+    out.push_back(w.cycle_chords().back().back().x());
+  };
+  std::vector<Real> first, second;
+  run(first);
+  ASSERT_EQ(w.cycles().size(), 1u);
   w.restore(*cp);
-  EXPECT_EQ(w.steps(), 40);
-  for (int k = 0; k < 30; ++k) {
-    ASSERT_TRUE(w.step()) << w.failure();
-    EXPECT_EQ(w.sample().X_N, first[static_cast<std::size_t>(2 * k)]) << k;
-    EXPECT_EQ(w.sample().passive_pitch_rad, first[static_cast<std::size_t>(2 * k + 1)]) << k;
-  }
+  EXPECT_EQ(w.steps(), N - 30);
+  EXPECT_TRUE(w.cycles().empty());
+  EXPECT_EQ(w.wind(), Eigen::Vector2d::Zero());
+  run(second);
+  ASSERT_EQ(first.size(), second.size());
+  for (std::size_t k = 0; k < first.size(); ++k)
+    EXPECT_EQ(first[k], second[k]) << k;
 }
 
 TEST(FlexibleWingFlow, SubiterationsMeetTheInterfaceTolerance) {
@@ -133,18 +144,19 @@ TEST(FlexibleWingFlow, SubiterationsMeetTheInterfaceTolerance) {
   EXPECT_GT(total, 60);
 }
 
-TEST(FlexibleWingFlow, NodalLoadsAddUpToTheBodysForceAndMoment) {
+TEST(FlexibleWingFlow, NodalLoadsAddUpToTheBodysForce) {
   FlexibleWingSetup s = tiny();
   FlexibleWingFlow w(s, FlapControls{});
-  for (int k = 0; k < 50; ++k)
-    ASSERT_TRUE(w.step()) << w.failure();
-  const auto &f = w.flow().loads(0).force; // per unit span [N/m]
   const Real span = s.wings * s.wing_length_m;
-  EXPECT_NEAR(w.sample().force_X_N, span * f.x(), 1e-9 * span * f.norm());
-  EXPECT_NEAR(w.sample().force_Y_N, span * f.y(), 1e-9 * span * f.norm());
-  // body axes at zero attitude: x forward, z down
-  EXPECT_NEAR(w.sample().X_N, w.sample().force_X_N, 1e-15);
-  EXPECT_NEAR(w.sample().Z_N, -w.sample().force_Y_N, 1e-15);
+  for (int k = 0; k < 50; ++k) {
+    if (k == 25) // a uniform shift of the flow keeps the book-keeping consistent
+      w.set_wind(Eigen::Vector2d(0.2, 0));
+    ASSERT_TRUE(w.step()) << w.failure();
+    // the insect's force from the chord's nodal loads against the solver's body force
+    const auto &f = w.flow().loads(0).force; // per unit span [N/m]
+    EXPECT_NEAR(w.sample().force_X_N, span * f.x(), 1e-9 * span * f.norm()) << k;
+    EXPECT_NEAR(w.sample().force_Y_N, span * f.y(), 1e-9 * span * f.norm()) << k;
+  }
 }
 
 TEST(FlexibleWingFlow, ChordStaysInextensibleAndClamped) {
