@@ -22,19 +22,6 @@ json hinge_base(const std::string &preset = "hawkmoth-forward-0.0") {
           {"simulation", {{"steps_per_cycle", 100}, {"blades", 8}}}};
 }
 
-json wait_sweep(Client &c, std::int64_t id) {
-  const auto t0 = Clock::now();
-  json d;
-  while (seconds_since(t0) < 120) {
-    d = c.get("/v1/sweeps/" + std::to_string(id)).doc();
-    if (d.value("done", false))
-      return d;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  ADD_FAILURE() << "sweep not done: " << d.dump().substr(0, 400);
-  return d;
-}
-
 std::set<std::string> plot_names(Client &c, std::int64_t id) {
   std::set<std::string> out;
   for (const auto &p : c.get(run_path(id) + "/plots").doc().value("plots", json::array()))
@@ -53,7 +40,7 @@ TEST_F(ApiFlexible, StiffnessSweepOverPresetsGivesTheFig13Table) {
   const Reply r = c.post("/v1/sweeps", body);
   ASSERT_EQ(r.status, 202) << r.body.substr(0, 600);
   const std::int64_t id = r.doc()["id"].get<std::int64_t>();
-  const json done = wait_sweep(c, id);
+  const json done = wait_sweep_done(c, id);
   ASSERT_EQ(done["counts"].value("succeeded", 0), 4) << done.dump().substr(0, 600);
   const Reply t = c.get("/v1/sweeps/" + std::to_string(id) +
                         "/table?fields=feathering_amplitude_deg,vertical_force_mean_N,"

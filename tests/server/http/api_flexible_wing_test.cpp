@@ -18,19 +18,6 @@ class ApiFlexibleWing : public SharedServerTest {};
 
 json tiny() { return {{"preset", "fruitfly-flexible-cfd-coarse"}}; }
 
-json wait_sweep(Client &c, std::int64_t id) {
-  const auto t0 = Clock::now();
-  json d;
-  while (seconds_since(t0) < 120) {
-    d = c.get("/v1/sweeps/" + std::to_string(id)).doc();
-    if (d.value("done", false))
-      return d;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  ADD_FAILURE() << "sweep not done: " << d.dump().substr(0, 400);
-  return d;
-}
-
 TEST_F(ApiFlexibleWing, TinyRunHasItsResultAndPlots) {
   Client c = client();
   const std::int64_t id = submit(c, tiny());
@@ -116,7 +103,7 @@ TEST_F(ApiFlexibleWing, SweepOverTheFrequencyRatioTabulatesTheDerivatives) {
   const Reply r = c.post("/v1/sweeps", body);
   ASSERT_EQ(r.status, 202) << r.body.substr(0, 600);
   const std::int64_t id = r.doc()["id"].get<std::int64_t>();
-  const json done = wait_sweep(c, id);
+  const json done = wait_sweep_done(c, id);
   ASSERT_EQ(done["counts"].value("succeeded", 0), 2) << done.dump().substr(0, 600);
   const Reply t = c.get("/v1/sweeps/" + std::to_string(id) + "/table");
   ASSERT_EQ(t.status, 200) << t.body.substr(0, 400);

@@ -16,19 +16,6 @@ const std::string kBlades = "/simulation/blades";
 const std::string kAmplitude = "/kinematics/phi/amplitude_deg";
 
 // GET /v1/sweeps/{id} until done; the last document
-json wait_sweep_done(Client &c, std::int64_t id, double timeout_s = 120) {
-  const auto t0 = Clock::now();
-  json d;
-  while (seconds_since(t0) < timeout_s) {
-    d = c.get("/v1/sweeps/" + std::to_string(id)).doc();
-    if (d.value("done", false))
-      return d;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  ADD_FAILURE() << "sweep " << id << " not done after " << timeout_s << " s: " << d.dump();
-  return d;
-}
-
 std::vector<std::string> split(const std::string &s, char sep) {
   std::vector<std::string> out;
   std::string cell;

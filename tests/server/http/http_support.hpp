@@ -21,6 +21,7 @@
 #include <netinet/in.h>
 #include <set>
 #include <sys/socket.h>
+#include <thread>
 
 namespace wbtest::api {
 
@@ -310,6 +311,21 @@ inline std::int64_t submit(Client &c, const json &body, const httplib::Headers &
   if (r.status != 202 || !v.is_object() || !v.contains("id"))
     return -1;
   return v["id"].get<std::int64_t>();
+}
+
+// Polls a sweep until it is done; returns the last view (and fails the test at the timeout).
+inline json wait_sweep_done(Client &c, std::int64_t id, double timeout_s = 120) {
+  const auto t0 = Clock::now();
+  json d;
+  while (seconds_since(t0) < timeout_s) {
+    d = c.get("/v1/sweeps/" + std::to_string(id)).doc();
+    if (d.value("done", false))
+      return d;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ADD_FAILURE() << "sweep " << id << " not done after " << timeout_s
+                << " s: " << d.dump().substr(0, 400);
+  return d;
 }
 
 // Follows a run with long polls (?wait= and If-None-Match) until `done` holds for its view;
