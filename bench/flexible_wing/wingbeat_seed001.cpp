@@ -3,12 +3,16 @@
 // (docs/CFD.md "Flexible wing", tests/validation/recorded/flexible_wing.md).
 //
 //   wb_seed001_hover [--ppd N] [--ratio F] [--startup N] [--settle N] [--average N]
-//                    [--trim-iterations N] [--free-flight N] [--no-rigid] [--threads N] out.md
+//                    [--derivative-settle N] [--derivative-average N] [--du F] [--dq F]
+//                    [--alt-iyy I] [--no-trim] [--trim-iterations N] [--free-flight N] [--no-rigid]
+//                    [--threads N] out.md
 //
 // Writes a markdown report: trim, the nine derivatives of each wing beside seed 001's, the
 // eigenvalues and the wall time; progress goes to stderr.
 #include "flight/cfd_hover.hpp"
+#include "flight/modes.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -20,7 +24,8 @@ namespace {
 
 constexpr Real kDeg = 180 / kPi;
 
-void wing_rows(std::FILE *f, const char *name, const CfdWingAnalysis &a) {
+void wing_rows(std::FILE *f, const char *name, const CfdWingAnalysis &a, const FlexibleWingSetup &S,
+               Real alt_Iyy) {
   std::fprintf(f, "\n### %s wing\n\n", name);
   std::fprintf(f,
                "- trimmed: %s; Z = %.2f deg, beta = %.2f deg, zeta_phi = %.2f deg; residuals "
@@ -54,6 +59,25 @@ void wing_rows(std::FILE *f, const char *name, const CfdWingAnalysis &a) {
                  std::abs(m.eigenvalue_per_cycle.imag()), to_string(m.kind).c_str());
   std::fprintf(f, "\nstable: %s; unstable oscillatory pairs: %d\n", a.stable ? "yes" : "no",
                a.unstable_oscillatory_pairs);
+  if (alt_Iyy > 0) {
+    // the same force and moment derivatives with another body inertia: M over I_yy and the
+    // modes change, the loads do not (the derivative cases hold the body)
+    const Eigen::Matrix4d A =
+        longitudinal_matrix(a.derivatives, S.mass_kg, alt_Iyy, BodyRates{}, 0, S.gravity_m_s2);
+    const auto modes = analyse_modes(A, S.frequency_hz, 1e-9 * A.cwiseAbs().maxCoeff());
+    std::fprintf(f,
+                 "\nWith I_yy = %.3g kg m^2 instead: M_u/I_yy %.4g, M_w/I_yy %.4g, M_q/I_yy %.4g; "
+                 "eigenvalues [1/s]:",
+                 alt_Iyy, a.derivatives[6] / alt_Iyy, a.derivatives[7] / alt_Iyy,
+                 a.derivatives[8] / alt_Iyy);
+    Real big = -1e300;
+    for (const auto &m : modes) {
+      std::fprintf(f, " %.4g %s %.4gi;", m.eigenvalue.real(), m.conjugate_pair ? "±" : "+",
+                   std::abs(m.eigenvalue.imag()));
+      big = std::max(big, m.eigenvalue.real());
+    }
+    std::fprintf(f, " stable: %s\n", big < 0 ? "yes" : "no");
+  }
   if (!a.free_flight.empty()) {
     std::fprintf(f, "\nFree flight from the trimmed hover (end of each cycle):\n\n"
                     "| cycle | x [mm] | y [mm] | theta [deg] | u [m/s] | w [m/s] | q [rad/s] |\n"
@@ -71,6 +95,9 @@ int main(int argc, char **argv) {
   FlexibleWingSetup s;
   CfdHoverOptions o;
   const char *out = nullptr;
+  // a fruit fly's pitch inertia, m L^2 / 12 for a 2.5 mm body; seed 001's printed 5.1e-9
+  // read as kg cm^2 (docs/CFD.md "Flexible wing")
+  Real alt_Iyy = 5.1e-13;
   for (int i = 1; i < argc; ++i) {
     auto next = [&]() -> const char * {
       if (i + 1 >= argc) {
@@ -89,6 +116,18 @@ int main(int argc, char **argv) {
       o.settle_cycles = std::atoi(next());
     else if (!std::strcmp(argv[i], "--average"))
       o.average_cycles = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--derivative-settle"))
+      o.derivative_settle_cycles = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--derivative-average"))
+      o.derivative_average_cycles = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--du"))
+      o.velocity_fraction = std::atof(next());
+    else if (!std::strcmp(argv[i], "--dq"))
+      o.rate_fraction = std::atof(next());
+    else if (!std::strcmp(argv[i], "--alt-iyy"))
+      alt_Iyy = std::atof(next());
+    else if (!std::strcmp(argv[i], "--no-trim"))
+      o.trim = false;
     else if (!std::strcmp(argv[i], "--trim-iterations"))
       o.max_trim_iterations = std::atoi(next());
     else if (!std::strcmp(argv[i], "--free-flight"))
@@ -131,15 +170,17 @@ int main(int argc, char **argv) {
   std::fprintf(f,
                "U = %.4g m/s, Re = %.1f, k = %.4f, E = %.3g Pa, Pi0 = %.4g, Pi1 = %.4g; grid "
                "%d x %d, %d steps per cycle; startup %d, settle %d, average %d cycles; "
-               "du = %.3g U, dq = %.3g x 2 pi f; wall %.0f s%s%s\n",
+               "derivatives: settle %d, average %d cycles, du = %.3g U, dq = %.3g x 2 pi f; "
+               "wall %.0f s%s%s\n",
                sc.reference_velocity_m_s, sc.reynolds, sc.reduced_frequency, sc.youngs_modulus_Pa,
                sc.pi0, sc.pi1, sc.cells_x, sc.cells_y, sc.steps_per_cycle, o.startup_cycles,
-               o.settle_cycles, o.average_cycles, o.velocity_fraction, o.rate_fraction, r.wall_s,
+               o.settle_cycles, o.average_cycles, o.derivative_settle_cycles,
+               o.derivative_average_cycles, o.velocity_fraction, o.rate_fraction, r.wall_s,
                r.ok ? "" : "; FAILED: ", r.ok ? "" : r.failure.c_str());
   if (r.flexible.done)
-    wing_rows(f, "Flexible", r.flexible);
+    wing_rows(f, "Flexible", r.flexible, s, alt_Iyy);
   if (r.rigid.done)
-    wing_rows(f, "Rigid (the flexible wing's hover pitch schedule)", r.rigid);
+    wing_rows(f, "Rigid (the flexible wing's hover pitch schedule)", r.rigid, s, alt_Iyy);
   if (r.flexible.done && r.rigid.done) {
     std::fprintf(f, "\n### Against seed 001 (f/f1 = 0.41; units as printed)\n\n"
                     "| | flexible | rigid | flexible / rigid | seed 001 flexible | seed 001 rigid "

@@ -190,10 +190,10 @@ Means perturbed(Context &cx, FlexibleWingFlow &w, const FlexibleWingFlow::Checkp
   // body-axis velocity (du forward, dw down) as the opposite wind in the global plane
   const Real c = std::cos(s.theta_rad), sn = std::sin(s.theta_rad);
   w.set_wind(-V2(c * du + sn * dw, sn * du - c * dw));
-  cx.run.cycles(w, o.settle_cycles + o.average_cycles, stage);
+  cx.run.cycles(w, o.derivative_settle_cycles + o.derivative_average_cycles, stage);
   if (chords)
     *chords = w.cycle_chords();
-  const Means m = last_means(w, o.average_cycles);
+  const Means m = last_means(w, o.derivative_average_cycles);
   w.set_wind(V2::Zero());
   return m;
 }
@@ -310,16 +310,17 @@ void analyse_wing(Context &cx, const FlexibleWingSetup &setup, const FlapControl
 
 long long cfd_hover_cycles(const CfdHoverOptions &o) {
   const long long eval = o.settle_cycles + o.average_cycles;
+  const long long deriv = o.derivative_settle_cycles + o.derivative_average_cycles;
   long long per_wing = o.startup_cycles;
   if (o.trim)
     per_wing += eval * (5 + o.max_trim_iterations);
   if (o.derivatives)
-    per_wing += 6 * eval;
+    per_wing += 6 * deriv;
   per_wing += std::max(0, o.free_flight_cycles);
   long long total = per_wing;
   if (o.rigid_comparison) {
     long long rigid =
-        o.startup_cycles + (o.derivatives ? 6 * eval : 0) + std::max(0, o.free_flight_cycles);
+        o.startup_cycles + (o.derivatives ? 6 * deriv : 0) + std::max(0, o.free_flight_cycles);
     if (o.trim && o.trim_rigid)
       rigid += eval * (5 + o.max_trim_iterations);
     total += rigid;
@@ -335,6 +336,8 @@ CfdHoverResult analyse_cfd_hover(const FlexibleWingSetup &setup, const FlapContr
   o.startup_cycles = std::max(1, o.startup_cycles);
   o.settle_cycles = std::max(0, o.settle_cycles);
   o.average_cycles = std::max(1, o.average_cycles);
+  o.derivative_settle_cycles = std::max(0, o.derivative_settle_cycles);
+  o.derivative_average_cycles = std::max(1, o.derivative_average_cycles);
   o.chord_snapshots = std::clamp(o.chord_snapshots, 1, 64);
   Runner run(o, cfd_hover_cycles(o));
   Context cx{setup, o, run};

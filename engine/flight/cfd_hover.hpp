@@ -3,14 +3,21 @@
 // Navier-Stokes strip with the chordwise flexible wing (fsi/flexible_wing_flow.hpp), and the
 // same for a rigid wing flying the flexible wing's hover pitch schedule (seed 001 §2.4, §3).
 //
-// Cycle averages (seed 001 eqs. 2.5-2.6). An evaluation continues the flow from a checkpoint,
-// runs `settle_cycles` (controls or body state blended in or held) and averages the loads
-// over `average_cycles`. The derivatives use the body in a perturbed state from the trimmed
+// Cycle averages (seed 001 eqs. 2.5-2.6). A trim evaluation continues the flow from a
+// checkpoint, runs `settle_cycles` (controls blended in) and averages the loads over
+// `average_cycles`. The derivatives use the body in a perturbed state from the trimmed
 // hover, both signs from the same flow state: X_u = [X(+du) - X(-du)] / (2 du) and so on,
-// du = fraction x U, dq = fraction x 2 pi f. A velocity perturbation is a wind -du with the
-// body held (FlexibleWingFlow::set_wind: Galilean, and the wing stays in the box); a
-// pitch-rate case turns the body at dq about its centre of mass from the trim attitude
-// (BodyMode::kPrescribed; over 5 cycles it turns by 0.31 rad at the default dq).
+// du = fraction x U, dq = fraction x 2 pi f. By default they are seed 001's: "the average
+// response (over a single flapping period) of a flyer in equilibrium to a perturbation"
+// (§2.4), i.e. derivative_settle_cycles = 0 and derivative_average_cycles = 1: the first
+// cycle after the perturbation starts, with the hover wake still in place. Because both
+// signs start from one flow state, the wake's cycle-to-cycle variation (a few per cent of the
+// weight between cycles) cancels in the difference. Settling cycles give the derivatives of
+// a wake adapted to the perturbed state instead (docs/CFD.md "Flexible wing" compares both).
+// A velocity perturbation is a wind -du with the body held (FlexibleWingFlow::set_wind:
+// Galilean, and the wing stays in the box); a pitch-rate case turns the body at dq about its
+// centre of mass from the trim attitude (BodyMode::kPrescribed; over one cycle it turns by
+// 2 pi x rate_fraction = 0.063 rad at the default dq, over 5 cycles by 0.31 rad).
 //
 // Trim (seed 001 §2.1): the residuals r = (X / W, (-Z - W) / W, M / (W R)) of the cycle means
 // are driven below the tolerance over (Z, beta, zeta_phi) by Newton steps with a
@@ -50,10 +57,14 @@ struct CfdHoverOptions {
   bool derivatives = true;
   Real velocity_fraction = 0.05; // du / U (above the cycle-to-cycle variation)
   Real rate_fraction = 0.01;     // dq / (2 pi f)
-  bool rigid_comparison = true;  // the rigid wing with the flexible hover schedule
-  bool trim_rigid = true;        // re-trim the rigid wing (same schedule)
-  int free_flight_cycles = 0;    // released from hover, each wing
-  int chord_snapshots = 12;      // phases of the deformed-chord figure (Fig. 6)
+  // cycles of each derivative evaluation: held in the perturbed state before averaging, and
+  // averaged (seed 001 §2.4: one period, no settling)
+  int derivative_settle_cycles = 0;
+  int derivative_average_cycles = 1;
+  bool rigid_comparison = true; // the rigid wing with the flexible hover schedule
+  bool trim_rigid = true;       // re-trim the rigid wing (same schedule)
+  int free_flight_cycles = 0;   // released from hover, each wing
+  int chord_snapshots = 12;     // phases of the deformed-chord figure (Fig. 6)
   // progress: stage name and fraction of the whole analysis; stop: true to abandon
   std::function<void(const std::string &stage, Real fraction)> progress;
   std::function<bool()> stop;

@@ -436,7 +436,9 @@ RunResult run_flexible_wing(const RunConfig &cfg, const RunControl &control) {
         {"initial_controls", controls_json(fc.controls)}}},
       {"perturbations",
        {{"velocity_m_s", o.velocity_fraction * sc.reference_velocity_m_s},
-        {"rate_rad_s", o.rate_fraction * 2 * kPi * f}}},
+        {"rate_rad_s", o.rate_fraction * 2 * kPi * f},
+        {"settle_cycles", o.derivative_settle_cycles},
+        {"average_cycles", o.derivative_average_cycles}}},
       {"wings", wings}};
   return finish_run(res, std::move(s), t0, control);
 }

@@ -189,6 +189,10 @@ void read_flexible_wing(Reader &rd, RunConfig &cfg) {
   o.derivatives = rd.bool_or(a + "/derivatives", o.derivatives);
   o.velocity_fraction = number_in(rd, a + "/velocity_fraction", o.velocity_fraction, 0, 0.5, true);
   o.rate_fraction = number_in(rd, a + "/rate_fraction", o.rate_fraction, 0, 0.5, true);
+  o.derivative_settle_cycles =
+      integer_in(rd, a + "/derivative_settle_cycles", o.derivative_settle_cycles, 0, 100);
+  o.derivative_average_cycles =
+      integer_in(rd, a + "/derivative_average_cycles", o.derivative_average_cycles, 1, 100);
   o.rigid_comparison = rd.bool_or(a + "/rigid_comparison", S.flexible && o.rigid_comparison);
   if (o.rigid_comparison && !S.flexible)
     rd.fail(a + "/rigid_comparison", "the rigid comparison flies the flexible wing's hover "

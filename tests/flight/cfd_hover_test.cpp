@@ -29,14 +29,15 @@ CfdHoverOptions quick() {
 TEST(CfdHover, RunsTheCyclesItsEstimateCounts) {
   CfdHoverOptions o = quick();
   o.free_flight_cycles = 1;
+  o.derivative_settle_cycles = 1; // each derivative case: 1 held + 1 averaged
   const FlexibleWingSetup s = tiny();
   const CfdHoverResult r = analyse_cfd_hover(s, FlapControls{}, o);
   ASSERT_TRUE(r.ok) << r.failure;
   const long long n = r.scales.steps_per_cycle;
   EXPECT_EQ(r.flexible.steps + r.rigid.steps, cfd_hover_cycles(o) * n);
-  // startup 1, derivatives 6 x 1, free flight 1, per wing
-  EXPECT_EQ(r.flexible.steps, 8 * n);
-  EXPECT_EQ(r.rigid.steps, 8 * n);
+  // startup 1, derivatives 6 x 2, free flight 1, per wing
+  EXPECT_EQ(r.flexible.steps, 14 * n);
+  EXPECT_EQ(r.rigid.steps, 14 * n);
   EXPECT_EQ(r.flexible.free_flight.size(), 1u);
   EXPECT_EQ(r.flexible.hover_chords.size(), 4u);
   EXPECT_EQ(r.flexible.perturbed_chords.size(), 4u);

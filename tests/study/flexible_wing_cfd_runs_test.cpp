@@ -98,12 +98,12 @@ TEST(FlexibleWingCfdRuns, PresetsLoadWithoutAnInsectAndFitTheDefaultLimits) {
   // re-trimmed: its start and derivative cases)
   EXPECT_EQ(e.flexible_cycles + e.rigid_cycles,
             static_cast<double>(cfd_hover_cycles(full.flexible_wing.options)));
-  EXPECT_EQ(e.rigid_cycles, 8 + 6 * (2 + 3));
+  EXPECT_EQ(e.rigid_cycles, 8 + 6 * 1);         // seed 001's one-period derivative cases
   EXPECT_GT(e.flexible_cycles, e.rigid_cycles); // and the trim
   const RunConfig coarse = load_config(kTiny, "");
   EXPECT_EQ(coarse.flexible_wing.setup.cells_per_chord, 8);
   EXPECT_FALSE(coarse.flexible_wing.options.trim);
-  EXPECT_EQ(estimate_flexible_wing(coarse.flexible_wing).flexible_cycles, 13);
+  EXPECT_EQ(estimate_flexible_wing(coarse.flexible_wing).flexible_cycles, 7);
 }
 
 // every default the schema states is the engine's (FlexibleWingSetup, FlapControls,
@@ -258,13 +258,13 @@ TEST(FlexibleWingCfdRuns, OverTheLimitsIsRefusedWithAReason) {
   const double U = 2 * kPi * 218 * 1.31e-3 * 72 * kPi / 180, h = 0.8e-3 / 8;
   EXPECT_EQ(e.steps_per_cycle, static_cast<int>(std::ceil(2 * U / (0.6 * h * 218))));
   EXPECT_DOUBLE_EQ(e.bytes, 2 * e.solver_bytes);
-  EXPECT_EQ(e.flexible_cycles, 13); // 1 from rest, 6 derivative cases of 2
-  EXPECT_EQ(e.rigid_cycles, 13);
-  EXPECT_NEAR(e.cell_steps, e.steps_per_cycle * (1.1 * 13 + 13) * 80.0 * 48.0, 1e-6 * e.cell_steps);
+  EXPECT_EQ(e.flexible_cycles, 7); // 1 from rest, 6 derivative cases of 1
+  EXPECT_EQ(e.rigid_cycles, 7);
+  EXPECT_NEAR(e.cell_steps, e.steps_per_cycle * (1.1 * 7 + 7) * 80.0 * 48.0, 1e-6 * e.cell_steps);
   // the rigid wing is re-trimmed only when the analysis trims
   Json untrimmed = kTiny;
   untrimmed["flexible_wing"] = {{"analysis", {{"trim_rigid", true}}}};
-  EXPECT_EQ(estimate_flexible_wing(load_config(untrimmed, "").flexible_wing).rigid_cycles, 13);
+  EXPECT_EQ(estimate_flexible_wing(load_config(untrimmed, "").flexible_wing).rigid_cycles, 7);
   // a bigger analysis is more work
   Json spec = kTiny;
   spec["flexible_wing"] = {{"analysis", {{"trim", true}}}};
@@ -274,8 +274,9 @@ TEST(FlexibleWingCfdRuns, OverTheLimitsIsRefusedWithAReason) {
 TEST(FlexibleWingCfdRuns, TinyAnalysisHasEveryResultMember) {
   const Tiny &t = tiny();
   ASSERT_EQ(t.result.status, RunStatus::kSucceeded) << t.result.error;
-  // progress: monotone, ends at 1
-  ASSERT_GT(t.progress.size(), 20u);
+  // progress: at least once per wingbeat, monotone, ends at 1
+  const FlexibleWingEstimate est = estimate_flexible_wing(t.cfg.flexible_wing);
+  ASSERT_GE(static_cast<double>(t.progress.size()), est.flexible_cycles + est.rigid_cycles);
   EXPECT_TRUE(std::is_sorted(t.progress.begin(), t.progress.end()));
   EXPECT_EQ(t.progress.back(), 1.0);
   const Json &s = t.result.summary;
