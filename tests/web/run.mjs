@@ -254,6 +254,19 @@ async function expectText(locator, re, what, timeout = 10000) {
   throw new Error(`${what}: expected ${re}, found "${text.trim().slice(0, 300)}"`);
 }
 
+// an input's value, polled until it matches (a form fills its sections from the preset
+// asynchronously; under load the field can exist a moment before its value)
+async function expectValue(locator, re, what, timeout = 10000) {
+  const t0 = Date.now();
+  let value = '';
+  while (Date.now() - t0 < timeout) {
+    value = (await locator.count()) ? await locator.first().inputValue() : '';
+    if (re.test(value)) return value;
+    await sleep(100);
+  }
+  throw new Error(`${what}: expected ${re}, shows "${value}"`);
+}
+
 async function openForm(page, base, presetId) {
   await page.goto(`${base}/#/new`);
   await page.locator('#preset').waitFor();
@@ -850,7 +863,7 @@ async function scenarioG(page, shared, step) {
   step('the new-run form of hawkmoth-pitch-control has its control section');
   await openForm(page, base, 'hawkmoth-pitch-control');
   check(await page.locator('#section-control').isVisible(), 'the control section is not shown');
-  check((await field(page, '/control/analysis').inputValue()).includes('linear'), `/control/analysis should show linear, shows "${await field(page, '/control/analysis').inputValue()}"`);
+  await expectValue(field(page, '/control/analysis'), /linear/, '/control/analysis of hawkmoth-pitch-control');
   const posted = [];
   page.on('request', (r) => {
     if (r.method() === 'POST' && new URL(r.url()).pathname === '/v1/runs') posted.push(r.postDataJSON());
