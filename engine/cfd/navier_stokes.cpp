@@ -117,7 +117,6 @@ FlowSolver<dim>::FlowSolver(FlowConfig<dim> config)
     w_[k].assign(n, 0.0);
     chi_[k].assign(n, 0.0);
   }
-  p_.assign(n, 0.0);
   p_mean_.assign(n, 0.0);
   chi_c_.assign(n, 0.0);
   poisson_ = std::make_unique<PoissonFft<dim>>(grid_, cfg_.threads);
@@ -382,34 +381,58 @@ template <int dim> void FlowSolver<dim>::project_combine(Real dt, Real weight, R
         out[i] = (w0[i] - w0[i - 1] + w1[i] - w1[i - s1] + w2[i] - w2[i - s2]) * inv_h_dt;
     }
   }
-  poisson_->solve_into(p_.data());
+  // the pressure is read where the solver leaves it (rows of n0, no ghosts, periodic: the
+  // upper neighbour of the last cell in a direction is the first), without copying it into a
+  // padded field; one sweep updates every component and the stage-weighted pressure sum
+  // (interior; its ghosts are filled once after the step)
+  poisson_->solve();
+  const Real *P = poisson_->rhs();
   const Real dt_h = dt / grid_.h();
-  const Real *p = p_.data();
   Real *pm = p_mean_.data();
+  std::array<Real *, dim> u{};
+  std::array<const Real *, dim> u0{};
   for (int a = 0; a < dim; ++a) {
-    Real *wa = w_[static_cast<std::size_t>(a)].data();
-    Real *ua = u_[static_cast<std::size_t>(a)].data();
-    const Real *u0 = u0_[static_cast<std::size_t>(a)].data();
-    const Idx sa = s[static_cast<std::size_t>(a)];
-    // the first component's sweep also accumulates the stage-weighted pressure (interior;
-    // its ghosts are filled once after the step)
-    const bool accumulate = a == 0 && weight != 0;
+    u[static_cast<std::size_t>(a)] = u_[static_cast<std::size_t>(a)].data();
+    u0[static_cast<std::size_t>(a)] = u0_[static_cast<std::size_t>(a)].data();
+  }
+  const bool accumulate = weight != 0, first = a0 == 0;
+  const Real b0 = 1 - a0;
+  const Idx n1 = grid_.n(1), n2 = dim == 3 ? grid_.n(dim - 1) : 1;
 #pragma omp parallel for num_threads(cfg_.threads) schedule(static)
-    for (Idx r = 0; r < rows; ++r) {
-      const Idx p0 = grid_.row_start(r);
-      if (accumulate && a0 == 0) // the first stage starts the sum
-        for (Idx q = p0; q < p0 + n0; ++q)
-          pm[q] = weight * p[q];
-      else if (accumulate)
-        for (Idx q = p0; q < p0 + n0; ++q)
-          pm[q] += weight * p[q];
-      const Real *__restrict wr = wa + p0;
-      const Real *__restrict pr = p + p0;
-      const Real *__restrict u0r = u0 + p0;
-      Real *__restrict ur = ua + p0;
-      const Real b0 = 1 - a0;
-      for (Idx i = 0; i < n0; ++i) // w is not needed after this
-        ur[i] = a0 * u0r[i] + b0 * (wr[i] - dt_h * (pr[i + sa] - pr[i]));
+  for (Idx r = 0; r < rows; ++r) {
+    const Idx p0 = grid_.row_start(r);
+    const Real *__restrict pr = P + r * n0;
+    // the rows above in directions 1 (and 2), with the periodic wrap
+    const Idx j = r % n1, k = r / n1;
+    const Real *__restrict pn1 = P + (j + 1 < n1 ? r + 1 : r - (n1 - 1)) * n0;
+    const Real *__restrict pn2 = P + (k + 1 < n2 ? r + n1 : r - n1 * (n2 - 1)) * n0;
+    Real *__restrict pmr = pm + p0;
+    if (accumulate && first) // the first stage starts the sum
+      for (Idx i = 0; i < n0; ++i)
+        pmr[i] = weight * pr[i];
+    else if (accumulate)
+      for (Idx i = 0; i < n0; ++i)
+        pmr[i] += weight * pr[i];
+    const Real *__restrict w0 = w[0] + p0;
+    const Real *__restrict w1 = w[1] + p0;
+    const Real *__restrict u00 = u0[0] + p0;
+    const Real *__restrict u01 = u0[1] + p0;
+    Real *__restrict o0 = u[0] + p0;
+    Real *__restrict o1 = u[1] + p0;
+    // w is not needed after this
+    for (Idx i = 0; i + 1 < n0; ++i)
+      o0[i] = a0 * u00[i] + b0 * (w0[i] - dt_h * (pr[i + 1] - pr[i]));
+    o0[n0 - 1] = a0 * u00[n0 - 1] + b0 * (w0[n0 - 1] - dt_h * (pr[0] - pr[n0 - 1]));
+    for (Idx i = 0; i < n0; ++i)
+      o1[i] = a0 * u01[i] + b0 * (w1[i] - dt_h * (pn1[i] - pr[i]));
+    if constexpr (dim == 3) {
+      const Real *__restrict w2 = w[dim - 1] + p0;
+      const Real *__restrict u02 = u0[dim - 1] + p0;
+      Real *__restrict o2 = u[dim - 1] + p0;
+      for (Idx i = 0; i < n0; ++i)
+        o2[i] = a0 * u02[i] + b0 * (w2[i] - dt_h * (pn2[i] - pr[i]));
+    } else {
+      (void)pn2;
     }
   }
 }
@@ -776,8 +799,8 @@ template <int dim> std::size_t FlowSolver<dim>::estimate_bytes(const IndexD<dim>
     padded *= static_cast<std::size_t>(cells[static_cast<std::size_t>(d)] + 2);
     interior *= static_cast<std::size_t>(cells[static_cast<std::size_t>(d)]);
   }
-  // u, u0, w, chi per component; p, p_mean, chi_c; FFT real + complex half + eigenvalues
-  const std::size_t fields = 4 * dim + 3;
+  // u, u0, w, chi per component; p_mean, chi_c; FFT real + complex half + eigenvalues
+  const std::size_t fields = 4 * dim + 2;
   const std::size_t spec =
       interior / static_cast<std::size_t>(cells[0]) * static_cast<std::size_t>(cells[0] / 2 + 1);
   return fields * padded * sizeof(Real) + interior * sizeof(Real) + spec * 3 * sizeof(Real);

@@ -188,7 +188,7 @@ private:
   Grid<dim> grid_;
   std::unique_ptr<PoissonFft<dim>> poisson_;
   std::array<Field, dim> u_, u0_, w_, chi_;
-  Field p_, p_mean_, chi_c_;
+  Field p_mean_, chi_c_;
   std::vector<Body<dim> *> bodies_;
   std::vector<bool> moving_;
   std::vector<bool> sampling_; // bodies that take their distributed load (Body::samples_loads)
