@@ -8,7 +8,8 @@
 //                    [--threads N] out.md
 //
 // Writes a markdown report: trim, the nine derivatives of each wing beside seed 001's, the
-// eigenvalues and the wall time; progress goes to stderr.
+// eigenvalues (also with I_yy = --alt-iyy, 5.1e-13 kg m^2 by default; 0 leaves that out) and
+// the wall time; progress goes to stderr.
 #include "flight/cfd_hover.hpp"
 #include "flight/modes.hpp"
 

@@ -437,8 +437,8 @@ RunResult run_flexible_wing(const RunConfig &cfg, const RunControl &control) {
       {"perturbations",
        {{"velocity_m_s", o.velocity_fraction * sc.reference_velocity_m_s},
         {"rate_rad_s", o.rate_fraction * 2 * kPi * f},
-        {"settle_cycles", o.derivative_settle_cycles},
-        {"average_cycles", o.derivative_average_cycles}}},
+        {"derivative_settle_cycles", o.derivative_settle_cycles},
+        {"derivative_average_cycles", o.derivative_average_cycles}}},
       {"wings", wings}};
   return finish_run(res, std::move(s), t0, control);
 }
