@@ -51,7 +51,7 @@ void BM_CfdStep(benchmark::State &state) {
       benchmark::Counter(cells * static_cast<double>(state.iterations()) * 1e-9,
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["bytes_per_cell"] =
-      static_cast<double>(FlowSolver<2>::estimate_bytes({n, n})) / cells;
+      static_cast<double>(FlowSolver<2>::estimate_bytes({n, n}, threads)) / cells;
   state.counters["threads"] = threads;
 }
 BENCHMARK(BM_CfdStep)

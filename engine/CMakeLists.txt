@@ -23,13 +23,12 @@ target_link_libraries(wb_kinematics PUBLIC wb_model)
 wb_layer(aero)
 target_link_libraries(wb_aero PUBLIC wb_kinematics)
 # incompressible Navier-Stokes on Cartesian grids (2D and 3D), immersed bodies: FFTW for the
-# pressure Poisson solve, OpenMP threads for the stencils
+# pressure Poisson solve (serial 1D plans run by our own OpenMP threads), OpenMP threads for
+# the stencils
 find_package(OpenMP REQUIRED)
 pkg_check_modules(WB_FFTW REQUIRED IMPORTED_TARGET fftw3)
-find_library(WB_FFTW_OMP fftw3_omp REQUIRED)
 wb_layer(cfd)
-target_link_libraries(wb_cfd PUBLIC wb_aero OpenMP::OpenMP_CXX PRIVATE ${WB_FFTW_OMP}
-  PkgConfig::WB_FFTW)
+target_link_libraries(wb_cfd PUBLIC wb_aero OpenMP::OpenMP_CXX PRIVATE PkgConfig::WB_FFTW)
 # structures (hinge, beams, cantilever analysis) and their coupling to the aerodynamics
 wb_layer(structure)
 target_link_libraries(wb_structure PUBLIC wb_cfd)

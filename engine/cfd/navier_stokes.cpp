@@ -39,6 +39,20 @@ template <int dim, class F> void for_each_index(const IndexD<dim> &a, const Inde
   }
 }
 
+// body(r) for every row r < rows on `threads` OpenMP threads (static schedule). With one thread
+// it is a plain loop: libgomp allocates a new one-thread team for every parallel region, and a
+// step allocates nothing (docs/CFD.md "Allocation")
+template <class Body> void for_rows(int threads, Idx rows, const Body &body) {
+  if (threads <= 1) {
+    for (Idx r = 0; r < rows; ++r)
+      body(r);
+    return;
+  }
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (Idx r = 0; r < rows; ++r)
+    body(r);
+}
+
 // interior index tuple of padded linear index p
 template <int dim> IndexD<dim> cell_index(const Grid<dim> &g, Idx p) {
   IndexD<dim> i{};
@@ -86,8 +100,7 @@ void advect_diffuse(const Grid<dim> &g, const std::array<Field, dim> &uf,
     s[static_cast<std::size_t>(d)] = g.stride(d);
   }
   const Idx n0 = g.n(0), rows = g.rows();
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (Idx r = 0; r < rows; ++r) {
+  for_rows(threads, rows, [&](Idx r) {
     const Idx p0 = g.row_start(r);
     for (Idx p = p0; p < p0 + n0; ++p) {
       Real adv, lap;
@@ -100,7 +113,7 @@ void advect_diffuse(const Grid<dim> &g, const std::array<Field, dim> &uf,
         w[2][p] = u[2][p] + c_lap * lap + c_adv * adv;
       }
     }
-  }
+  });
 }
 
 } // namespace
@@ -329,8 +342,7 @@ template <int dim> void FlowSolver<dim>::penalize(Real dt, Real t, Real weight) 
     const Real *px = prof[0].data();
     const Real Ua = U[a];
     auto relax = [&](Idx q, Real chi) { wa[q] = (wa[q] + ls * chi * Ua) / (1 + ls * chi); };
-#pragma omp parallel for num_threads(cfg_.threads) schedule(static)
-    for (Idx r = 0; r < grid_.rows(); ++r) {
+    for_rows(cfg_.threads, grid_.rows(), [&](Idx r) {
       IndexD<dim> cell;
       const Idx p0 = grid_.row_start(r, &cell);
       Real row = 0;
@@ -348,7 +360,7 @@ template <int dim> void FlowSolver<dim>::penalize(Real dt, Real t, Real weight) 
           if (px[i] > 0)
             relax(p0 + i, px[i]);
       }
-    }
+    });
   }
 }
 
@@ -364,8 +376,7 @@ template <int dim> void FlowSolver<dim>::project_combine(Real dt, Real weight, R
     w[static_cast<std::size_t>(a)] = w_[static_cast<std::size_t>(a)].data();
     s[static_cast<std::size_t>(a)] = grid_.stride(a);
   }
-#pragma omp parallel for num_threads(cfg_.threads) schedule(static)
-  for (Idx r = 0; r < rows; ++r) {
+  for_rows(cfg_.threads, rows, [&](Idx r) {
     const Idx p0 = grid_.row_start(r);
     Real *__restrict out = rhs + r * n0;
     const Real *__restrict w0 = w[0] + p0;
@@ -380,7 +391,7 @@ template <int dim> void FlowSolver<dim>::project_combine(Real dt, Real weight, R
       for (Idx i = 0; i < n0; ++i)
         out[i] = (w0[i] - w0[i - 1] + w1[i] - w1[i - s1] + w2[i] - w2[i - s2]) * inv_h_dt;
     }
-  }
+  });
   // the pressure is read where the solver leaves it (rows of n0, no ghosts, periodic: the
   // upper neighbour of the last cell in a direction is the first), without copying it into a
   // padded field; one sweep updates every component and the stage-weighted pressure sum
@@ -398,8 +409,7 @@ template <int dim> void FlowSolver<dim>::project_combine(Real dt, Real weight, R
   const bool accumulate = weight != 0, first = a0 == 0;
   const Real b0 = 1 - a0;
   const Idx n1 = grid_.n(1), n2 = dim == 3 ? grid_.n(dim - 1) : 1;
-#pragma omp parallel for num_threads(cfg_.threads) schedule(static)
-  for (Idx r = 0; r < rows; ++r) {
+  for_rows(cfg_.threads, rows, [&](Idx r) {
     const Idx p0 = grid_.row_start(r);
     const Real *__restrict pr = P + r * n0;
     // the rows above in directions 1 (and 2), with the periodic wrap
@@ -434,7 +444,7 @@ template <int dim> void FlowSolver<dim>::project_combine(Real dt, Real weight, R
     } else {
       (void)pn2;
     }
-  }
+  });
 }
 
 template <int dim> void FlowSolver<dim>::measure(Real dt) {
@@ -447,21 +457,29 @@ template <int dim> void FlowSolver<dim>::measure(Real dt) {
     u[static_cast<std::size_t>(a)] = u_[static_cast<std::size_t>(a)].data();
     s[static_cast<std::size_t>(a)] = grid_.stride(a);
   }
-#pragma omp parallel for num_threads(cfg_.threads) schedule(static)                            \
-    reduction(max : vmax, divmax) reduction(+ : ke) reduction(&& : finite)
-  for (Idx r = 0; r < rows; ++r) {
+  // one row's share of the maxima and the kinetic energy sum
+  auto row = [&](Idx r, Real &vm, Real &k2, Real &dm, bool &fin) {
     const Idx p0 = grid_.row_start(r);
     for (Idx q = p0; q < p0 + n0; ++q) {
       Real div = 0;
       for (int a = 0; a < dim; ++a) {
         const Real v = u[static_cast<std::size_t>(a)][q];
-        ke += v * v;
-        vmax = std::max(vmax, std::abs(v));
+        k2 += v * v;
+        vm = std::max(vm, std::abs(v));
         div += v - u[static_cast<std::size_t>(a)][q - s[static_cast<std::size_t>(a)]];
       }
-      divmax = std::max(divmax, std::abs(div));
+      dm = std::max(dm, std::abs(div));
     }
-    finite = finite && std::isfinite(ke);
+    fin = fin && std::isfinite(k2);
+  };
+  if (cfg_.threads <= 1) { // a plain loop, as for_rows
+    for (Idx r = 0; r < rows; ++r)
+      row(r, vmax, ke, divmax, finite);
+  } else {
+#pragma omp parallel for num_threads(cfg_.threads) schedule(static)                            \
+    reduction(max : vmax, divmax) reduction(+ : ke) reduction(&& : finite)
+    for (Idx r = 0; r < rows; ++r)
+      row(r, vmax, ke, divmax, finite);
   }
   diag_.time_s = time_;
   diag_.dt_s = dt;
@@ -793,17 +811,14 @@ VecD<dim> FlowSolver<dim>::control_volume_force(const VecD<dim> &lo_x, const Vec
   return force;
 }
 
-template <int dim> std::size_t FlowSolver<dim>::estimate_bytes(const IndexD<dim> &cells) {
-  std::size_t padded = 1, interior = 1;
-  for (int d = 0; d < dim; ++d) {
+template <int dim>
+std::size_t FlowSolver<dim>::estimate_bytes(const IndexD<dim> &cells, int threads) {
+  std::size_t padded = 1;
+  for (int d = 0; d < dim; ++d)
     padded *= static_cast<std::size_t>(cells[static_cast<std::size_t>(d)] + 2);
-    interior *= static_cast<std::size_t>(cells[static_cast<std::size_t>(d)]);
-  }
-  // u, u0, w, chi per component; p_mean, chi_c; FFT real + complex half + eigenvalues
+  // u, u0, w, chi per component; p_mean, chi_c; the Poisson solver's buffers and scratch
   const std::size_t fields = 4 * dim + 2;
-  const std::size_t spec =
-      interior / static_cast<std::size_t>(cells[0]) * static_cast<std::size_t>(cells[0] / 2 + 1);
-  return fields * padded * sizeof(Real) + interior * sizeof(Real) + spec * 3 * sizeof(Real);
+  return fields * padded * sizeof(Real) + PoissonFft<dim>::estimate_bytes(cells, threads);
 }
 
 template class FlowSolver<2>;

@@ -145,7 +145,7 @@ public:
   VecD<dim> control_volume_force(const VecD<dim> &lo, const VecD<dim> &hi);
 
   // memory the solver will hold for a grid of that size [B]
-  static std::size_t estimate_bytes(const IndexD<dim> &cells);
+  static std::size_t estimate_bytes(const IndexD<dim> &cells, int threads = 1);
 
 private:
   struct PenaltyFace {

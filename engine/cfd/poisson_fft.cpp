@@ -2,6 +2,7 @@
 
 #include <fftw3.h>
 #include <mutex>
+#include <omp.h>
 
 namespace wb::cfd {
 
@@ -10,79 +11,271 @@ std::mutex &planner_mutex() {
   static std::mutex m;
   return m;
 }
+
+fftw_complex *as_fftw(std::complex<Real> *p) { return reinterpret_cast<fftw_complex *>(p); }
+int alignment(const void *p) {
+  return fftw_alignment_of(const_cast<Real *>(static_cast<const Real *>(p)));
+}
+} // namespace
+
+namespace {
+// the sizes the constructor derives from the cells (one definition for it and the estimate)
+template <int dim> struct Layout {
+  std::ptrdiff_t cells = 1, slab_real, slab_spec, blocks, group;
+  int last_n, pitch;
+  explicit Layout(const IndexD<dim> &n) {
+    for (int d = 0; d < dim; ++d)
+      cells *= n[static_cast<std::size_t>(d)];
+    last_n = n[dim - 1];
+    slab_real = cells / last_n;
+    slab_spec = slab_real / n[0] * (n[0] / 2 + 1);
+    blocks = (slab_spec + PoissonFft<dim>::kBlockWidth - 1) / PoissonFft<dim>::kBlockWidth;
+    // one cache line more than the length, so that a power-of-two length does not put the
+    // 16 values of one index into one cache set
+    pitch = last_n + 4;
+    // slabs per group: up to 16 (4 KiB pieces in 2D), fewer when slabs are large (3D)
+    group = std::clamp<std::ptrdiff_t>(16384 / slab_spec, 1, 16);
+  }
+};
 } // namespace
 
 template <int dim>
 PoissonFft<dim>::PoissonFft(const Grid<dim> &grid, int threads)
     : grid_(grid), threads_(std::max(1, threads)) {
-  // FFTW takes the slowest dimension first: reverse ours (dimension 0 is contiguous)
-  int nrev[dim];
-  for (int d = 0; d < dim; ++d)
-    nrev[d] = grid.n(dim - 1 - d);
+  constexpr std::ptrdiff_t W = kBlockWidth;
   const int nx_spec = grid.n(0) / 2 + 1;
-  n_spec_ = grid.cells() / grid.n(0) * nx_spec;
+  const Layout<dim> layout(grid.n());
+  last_n_ = layout.last_n;
+  slab_real_ = layout.slab_real;
+  slab_spec_ = layout.slab_spec;
+  blocks_ = layout.blocks;
+  pitch_ = layout.pitch;
+  group_ = layout.group;
+  // FFTW_NO_BUFFERING: plans that would allocate a buffer on every execution are not chosen
+  flags_ = (grid.cells() >= (1 << 16) ? FFTW_MEASURE : FFTW_ESTIMATE) | FFTW_NO_BUFFERING;
+
+  auto alloc = [](std::ptrdiff_t n) {
+    auto *p =
+        reinterpret_cast<std::complex<Real> *>(fftw_alloc_complex(static_cast<std::size_t>(n)));
+    std::fill(p, p + n, std::complex<Real>(0, 0));
+    return p;
+  };
   real_ = fftw_alloc_real(static_cast<std::size_t>(grid.cells()));
-  spec_ =
-      reinterpret_cast<std::complex<Real> *>(fftw_alloc_complex(static_cast<std::size_t>(n_spec_)));
-  {
-    std::lock_guard<std::mutex> lock(planner_mutex());
-    static const bool threads_ready = fftw_init_threads() != 0;
-    fftw_plan_with_nthreads(threads_ready ? std::max(1, threads) : 1);
-    const unsigned flags = grid.cells() >= (1 << 16) ? FFTW_MEASURE : FFTW_ESTIMATE;
-    forward_ = fftw_plan_dft_r2c(dim, nrev, real_, reinterpret_cast<fftw_complex *>(spec_),
-                                 flags | FFTW_DESTROY_INPUT);
-    backward_ = fftw_plan_dft_c2r(dim, nrev, reinterpret_cast<fftw_complex *>(spec_), real_,
-                                  flags | FFTW_DESTROY_INPUT);
-  }
-  // eigenvalues of the discrete Laplacian per spectral index (x index fastest, 0..n0/2)
-  inverse_eigen_.resize(static_cast<std::size_t>(n_spec_));
+  std::fill(real_, real_ + grid.cells(), Real(0));
+  blocked_ = alloc(blocks_ * last_n_ * W);
   const Real h2 = grid.h() * grid.h();
   const Real N = static_cast<Real>(grid.cells());
-  for (std::ptrdiff_t q = 0; q < n_spec_; ++q) {
-    std::ptrdiff_t r = q;
+  auto term = [&](int d, std::ptrdiff_t k) {
+    return (2 * std::cos(2 * kPi * static_cast<Real>(k) / grid.n(d)) - 2) / h2;
+  };
+  // eigenvalue term of the dimensions 0 .. dim-2 of slab spectral entry s (x index fastest,
+  // 0 .. n0/2), and whether all their indices are 0
+  auto slab_term = [&](std::ptrdiff_t s, bool &zero) {
     Real lambda = 0;
-    for (int d = 0; d < dim; ++d) {
+    zero = true;
+    for (int d = 0; d < dim - 1; ++d) {
       const std::ptrdiff_t nd = d == 0 ? nx_spec : grid.n(d);
-      const std::ptrdiff_t k = r % nd;
-      r /= nd;
-      lambda += (2 * std::cos(2 * kPi * static_cast<Real>(k) / grid.n(d)) - 2) / h2;
+      const std::ptrdiff_t k = s % nd;
+      s /= nd;
+      lambda += term(d, k);
+      zero = zero && k == 0;
     }
-    inverse_eigen_[static_cast<std::size_t>(q)] = q == 0 ? 0.0 : 1.0 / (lambda * N);
+    return lambda;
+  };
+
+  if (threads_ == 1) {
+    // one thread: FFTW's own dim-dimensional plans, the spectrum in its natural order in
+    // blocked_ (slab entry fastest), which is faster serially than the slab copies
+    int nrev[dim];
+    for (int d = 0; d < dim; ++d)
+      nrev[d] = grid.n(dim - 1 - d);
+    {
+      std::lock_guard<std::mutex> lock(planner_mutex());
+      serial_forward_ =
+          fftw_plan_dft_r2c(dim, nrev, real_, as_fftw(blocked_), flags_ | FFTW_DESTROY_INPUT);
+      serial_backward_ =
+          fftw_plan_dft_c2r(dim, nrev, as_fftw(blocked_), real_, flags_ | FFTW_DESTROY_INPUT);
+    }
+    inverse_eigen_.resize(static_cast<std::size_t>(slab_spec_ * last_n_));
+    for (std::ptrdiff_t s = 0; s < slab_spec_; ++s) {
+      bool zero = true;
+      const Real ls = slab_term(s, zero);
+      for (int k = 0; k < last_n_; ++k)
+        inverse_eigen_[static_cast<std::size_t>(k * slab_spec_ + s)] =
+            zero && k == 0 ? 0.0 : 1.0 / ((ls + term(dim - 1, k)) * N);
+    }
+    return;
   }
+
+  for (int t = 0; t < threads_; ++t) {
+    slab_scratch_.push_back(alloc(group_ * slab_spec_));
+    column_scratch_.push_back(alloc(W * pitch_));
+  }
+  {
+    std::lock_guard<std::mutex> lock(planner_mutex());
+    for (std::ptrdiff_t s = 0; s < last_n_; s += group_) {
+      SlabGroup g;
+      g.first = s;
+      g.count = std::min(group_, last_n_ - s);
+      g.forward = find_or_plan_slabs(g.count, real_ + s * slab_real_, slab_scratch_[0], true);
+      g.backward = find_or_plan_slabs(g.count, real_ + s * slab_real_, slab_scratch_[0], false);
+      groups_.push_back(g);
+    }
+    fftw_complex *c = as_fftw(column_scratch_[0]);
+    const int n = last_n_, w = static_cast<int>(W);
+    column_forward_ = fftw_plan_many_dft(1, &n, w, c, nullptr, 1, pitch_, c, nullptr, 1, pitch_,
+                                         FFTW_FORWARD, flags_);
+    column_backward_ = fftw_plan_many_dft(1, &n, w, c, nullptr, 1, pitch_, c, nullptr, 1, pitch_,
+                                          FFTW_BACKWARD, flags_);
+  }
+  std::fill(column_scratch_[0], column_scratch_[0] + W * pitch_, std::complex<Real>(0, 0));
+
+  // eigenvalues in the column scratch's order: block j, column c (slab spectral entry
+  // 16 j + c), last-dimension index k; 0 in the padding
+  inverse_eigen_.assign(static_cast<std::size_t>(blocks_ * W * pitch_), 0.0);
+  for (std::ptrdiff_t j = 0; j < blocks_; ++j)
+    for (std::ptrdiff_t c = 0; c < W && j * W + c < slab_spec_; ++c) {
+      bool zero = true;
+      const Real ls = slab_term(j * W + c, zero);
+      for (int k = 0; k < last_n_; ++k)
+        inverse_eigen_[static_cast<std::size_t>((j * W + c) * pitch_ + k)] =
+            zero && k == 0 ? 0.0 : 1.0 / ((ls + term(dim - 1, k)) * N);
+    }
+}
+
+// real-to-complex (or back) over dimensions 0 .. dim-2 of `count` consecutive slabs; a plan is
+// shared by every group with the same count and alignments
+template <int dim>
+void *PoissonFft<dim>::find_or_plan_slabs(std::ptrdiff_t count, Real *in, std::complex<Real> *out,
+                                          bool forward) {
+  const int ai = alignment(in), ao = alignment(out);
+  for (const Plan &p : plans_)
+    if (p.count == count && p.in_alignment == ai && p.out_alignment == ao && p.forward == forward)
+      return p.plan;
+  int nrev[dim - 1]; // FFTW takes the slowest dimension first: reverse ours
+  for (int d = 0; d < dim - 1; ++d)
+    nrev[d] = grid_.n(dim - 2 - d);
+  const int howmany = static_cast<int>(count), rd = static_cast<int>(slab_real_),
+            sd = static_cast<int>(slab_spec_);
+  void *plan =
+      forward ? static_cast<void *>(fftw_plan_many_dft_r2c(dim - 1, nrev, howmany, in, nullptr, 1,
+                                                           rd, as_fftw(out), nullptr, 1, sd,
+                                                           flags_ | FFTW_DESTROY_INPUT))
+              : static_cast<void *>(fftw_plan_many_dft_c2r(dim - 1, nrev, howmany, as_fftw(out),
+                                                           nullptr, 1, sd, in, nullptr, 1, rd,
+                                                           flags_ | FFTW_DESTROY_INPUT));
+  plans_.push_back({count, ai, ao, forward, plan});
+  return plan;
 }
 
 template <int dim> PoissonFft<dim>::~PoissonFft() {
   std::lock_guard<std::mutex> lock(planner_mutex());
-  fftw_destroy_plan(static_cast<fftw_plan>(forward_));
-  fftw_destroy_plan(static_cast<fftw_plan>(backward_));
+  for (const Plan &p : plans_)
+    fftw_destroy_plan(static_cast<fftw_plan>(p.plan));
+  for (void *p : {serial_forward_, serial_backward_, column_forward_, column_backward_})
+    if (p != nullptr)
+      fftw_destroy_plan(static_cast<fftw_plan>(p));
   fftw_free(real_);
-  fftw_free(spec_);
+  fftw_free(blocked_);
+  for (auto *p : slab_scratch_)
+    fftw_free(p);
+  for (auto *p : column_scratch_)
+    fftw_free(p);
 }
 
 template <int dim> void PoissonFft<dim>::solve() {
-  fftw_execute(static_cast<fftw_plan>(forward_));
-  const Real *ie = inverse_eigen_.data();
-  std::complex<Real> *sp = spec_;
-  const std::ptrdiff_t n = n_spec_;
-#pragma omp parallel for num_threads(threads_) schedule(static)
-  for (std::ptrdiff_t q = 0; q < n; ++q)
-    sp[q] *= ie[q];
-  fftw_execute(static_cast<fftw_plan>(backward_));
+  constexpr std::ptrdiff_t W = kBlockWidth;
+  Real *const re = real_;
+  std::complex<Real> *const blk = blocked_;
+  const Real *const ie = inverse_eigen_.data();
+  const std::ptrdiff_t S = slab_spec_, L = last_n_, m = pitch_, nb = blocks_;
+  const auto ng = static_cast<std::ptrdiff_t>(groups_.size());
+  if (serial_forward_ != nullptr) {
+    fftw_execute(static_cast<fftw_plan>(serial_forward_));
+    const std::ptrdiff_t n = S * L;
+    for (std::ptrdiff_t q = 0; q < n; ++q)
+      blk[q] *= ie[q];
+    fftw_execute(static_cast<fftw_plan>(serial_backward_));
+    return;
+  }
+#pragma omp parallel num_threads(threads_)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    std::complex<Real> *const slab = slab_scratch_[t];
+    std::complex<Real> *const col = column_scratch_[t];
+    // 1. slabs forward, into the column blocks
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t i = 0; i < ng; ++i) {
+      const SlabGroup &g = groups_[static_cast<std::size_t>(i)];
+      fftw_execute_dft_r2c(static_cast<fftw_plan>(g.forward), re + g.first * slab_real_,
+                           as_fftw(slab));
+      for (std::ptrdiff_t j = 0; j < nb; ++j) {
+        std::complex<Real> *dst = blk + (j * L + g.first) * W;
+        const std::complex<Real> *src = slab + j * W;
+        const std::ptrdiff_t width = std::min(W, S - j * W);
+        for (std::ptrdiff_t r = 0; r < g.count; ++r)
+          for (std::ptrdiff_t c = 0; c < width; ++c)
+            dst[r * W + c] = src[r * S + c];
+      }
+    }
+    // 2. along the last dimension, block by block: phi_k = rhs_k / (lambda_k N)
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t j = 0; j < nb; ++j) {
+      std::complex<Real> *b = blk + j * L * W;
+      for (std::ptrdiff_t k = 0; k < L; ++k)
+        for (std::ptrdiff_t c = 0; c < W; ++c)
+          col[c * m + k] = b[k * W + c];
+      fftw_execute_dft(static_cast<fftw_plan>(column_forward_), as_fftw(col), as_fftw(col));
+      const Real *e = ie + j * W * m;
+      for (std::ptrdiff_t q = 0; q < W * m; ++q)
+        col[q] *= e[q];
+      fftw_execute_dft(static_cast<fftw_plan>(column_backward_), as_fftw(col), as_fftw(col));
+      for (std::ptrdiff_t k = 0; k < L; ++k)
+        for (std::ptrdiff_t c = 0; c < W; ++c)
+          b[k * W + c] = col[c * m + k];
+    }
+    // 3. out of the column blocks, slabs backward
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t i = 0; i < ng; ++i) {
+      const SlabGroup &g = groups_[static_cast<std::size_t>(i)];
+      for (std::ptrdiff_t j = 0; j < nb; ++j) {
+        const std::complex<Real> *src = blk + (j * L + g.first) * W;
+        std::complex<Real> *dst = slab + j * W;
+        const std::ptrdiff_t width = std::min(W, S - j * W);
+        for (std::ptrdiff_t r = 0; r < g.count; ++r)
+          for (std::ptrdiff_t c = 0; c < width; ++c)
+            dst[r * S + c] = src[r * W + c];
+      }
+      fftw_execute_dft_c2r(static_cast<fftw_plan>(g.backward), as_fftw(slab),
+                           re + g.first * slab_real_);
+    }
+  }
 }
 
 template <int dim> void PoissonFft<dim>::solve_into(Real *phi) {
   solve();
   const std::ptrdiff_t n0 = grid_.n(0), rows = grid_.rows();
-#pragma omp parallel for num_threads(threads_) schedule(static)
-  for (std::ptrdiff_t r = 0; r < rows; ++r)
+  for (std::ptrdiff_t r = 0; r < rows; ++r) // (tests and benchmarks only: the step reads rhs())
     std::memcpy(phi + grid_.row_start(r), real_ + r * n0,
                 static_cast<std::size_t>(n0) * sizeof(Real));
   grid_.fill_ghosts(phi);
 }
 
+template <int dim>
+std::size_t PoissonFft<dim>::estimate_bytes(const IndexD<dim> &cells, int threads) {
+  const Layout<dim> l(cells);
+  const auto n = [](std::ptrdiff_t k) { return static_cast<std::size_t>(k); };
+  constexpr std::ptrdiff_t W = kBlockWidth;
+  const std::size_t common =
+      n(l.cells) * sizeof(Real) + n(l.blocks * l.last_n * W) * sizeof(std::complex<Real>);
+  if (threads <= 1) // natural-order eigenvalues
+    return common + n(l.slab_spec * l.last_n) * sizeof(Real);
+  return common + n(l.blocks * W * l.pitch) * sizeof(Real) +
+         n(threads) * n(l.group * l.slab_spec + W * l.pitch) * sizeof(std::complex<Real>);
+}
+
 template <int dim> std::size_t PoissonFft<dim>::bytes() const {
-  return static_cast<std::size_t>(grid_.cells()) * sizeof(Real) +
-         static_cast<std::size_t>(n_spec_) * (sizeof(std::complex<Real>) + sizeof(Real));
+  return estimate_bytes(grid_.n(), threads_);
 }
 
 template class PoissonFft<2>;

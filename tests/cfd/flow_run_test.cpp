@@ -112,7 +112,12 @@ TEST(FlowRun, EstimateFollowsTheTimeStepRule) {
   // ten padded fields (u, u0, w, chi per component; p_mean, chi_c) and the FFT buffers
   EXPECT_GT(e.bytes, 512u * 256 * 12 * 8);
   c.threads = 2;
-  EXPECT_NEAR(estimate_flow(c, 10.0, 1.5).seconds, e.seconds / (1 + kThreadGain), 1e-9);
+  const auto e2 = estimate_flow(c, 10.0, 1.5);
+  EXPECT_NEAR(e2.seconds, e.seconds / (1 + kThreadGain), 1e-9);
+  // two threads: the Poisson solver's per-thread scratch and 16-column blocks, a little more
+  EXPECT_EQ(e2.bytes, FlowSolver<2>::estimate_bytes({512, 256}, 2));
+  EXPECT_GT(e2.bytes, e.bytes);
+  EXPECT_LT(static_cast<double>(e2.bytes), 1.05 * static_cast<double>(e.bytes));
 }
 
 } // namespace

@@ -58,9 +58,13 @@ void run_to(FlowSolver<2> &s, Real t_end) {
   }
 }
 
-TEST(Poisson, InvertsTheDiscreteLaplacianExactly) {
-  const Grid<2> g({24, 16}, 0.1, VecD<2>::Zero());
-  PoissonFft<2> poisson(g);
+// worst |lap(phi) - rhs| of PoissonFft on a grid of the given size and thread count, for a
+// random zero-mean rhs: the transforms are blocks of 1D plans shared by the threads, so odd
+// sizes, partial blocks, several threads and 3D each take other code paths
+template <int dim> Real poisson_residual(const IndexD<dim> &n, int threads) {
+  const Real h = 0.1;
+  const Grid<dim> g(n, h, VecD<dim>::Zero());
+  PoissonFft<dim> poisson(g, threads);
   std::mt19937 rng(7);
   std::uniform_real_distribution<Real> U(-1, 1);
   std::vector<Real> rhs(static_cast<std::size_t>(g.cells()));
@@ -73,17 +77,40 @@ TEST(Poisson, InvertsTheDiscreteLaplacianExactly) {
   std::copy(rhs.begin(), rhs.end(), poisson.rhs());
   Field phi(static_cast<std::size_t>(g.padded_size()));
   poisson.solve_into(phi.data());
-  Real worst = 0;
-  for (int j = 0; j < 16; ++j)
-    for (int i = 0; i < 24; ++i) {
-      const auto p = g.index({i, j});
-      const auto q = static_cast<std::size_t>(p);
-      const Real lap = (phi[q + 1] + phi[q - 1] + phi[static_cast<std::size_t>(p + g.stride(1))] +
-                        phi[static_cast<std::size_t>(p - g.stride(1))] - 4 * phi[q]) /
-                       (0.1 * 0.1);
-      worst = std::max(worst, std::abs(lap - rhs[static_cast<std::size_t>(j * 24 + i)]));
+  Real worst = 0, phi_sum = 0;
+  for (std::ptrdiff_t r = 0; r < g.rows(); ++r) {
+    const std::ptrdiff_t p0 = g.row_start(r);
+    for (std::ptrdiff_t i = 0; i < g.n(0); ++i) {
+      const std::ptrdiff_t p = p0 + i;
+      Real lap = -2 * dim * phi[static_cast<std::size_t>(p)];
+      for (int d = 0; d < dim; ++d)
+        lap += phi[static_cast<std::size_t>(p + g.stride(d))] +
+               phi[static_cast<std::size_t>(p - g.stride(d))];
+      lap /= h * h;
+      worst = std::max(worst, std::abs(lap - rhs[static_cast<std::size_t>(r * g.n(0) + i)]));
+      phi_sum += phi[static_cast<std::size_t>(p)];
     }
-  EXPECT_LT(worst, 1e-10);
+  }
+  EXPECT_NEAR(phi_sum / static_cast<Real>(g.cells()), 0.0, 1e-12) << "phi has zero mean";
+  return worst;
+}
+
+TEST(Poisson, InvertsTheDiscreteLaplacianExactly) {
+  EXPECT_LT(poisson_residual<2>({24, 16}, 1), 1e-10);
+}
+
+TEST(Poisson, OddSizesPartialBlocksAndThreadsGiveTheSameExactInverse) {
+  // 25 x 15: odd row length (misaligned rows), 15 rows and 13 spectral columns are partial
+  // blocks of 8; 3 threads share fewer blocks than some of them
+  for (int threads : {1, 2, 3}) {
+    EXPECT_LT(poisson_residual<2>({25, 15}, threads), 1e-10) << threads << " threads";
+    EXPECT_LT(poisson_residual<2>({64, 40}, threads), 1e-9) << threads << " threads";
+  }
+}
+
+TEST(Poisson, ThreeDimensionsInvertTheSevenPointLaplacian) {
+  for (int threads : {1, 2})
+    EXPECT_LT(poisson_residual<3>({12, 10, 9}, threads), 1e-10) << threads << " threads";
 }
 
 TEST(Projection, MakesAnyFieldDivergenceFree) {
@@ -255,8 +282,13 @@ TEST(MovingBody, ForceOfAnAcceleratingCylinderInStillFluidIsItsAddedMass) {
   EXPECT_GT(s.loads(0).power_W, 0);
 }
 
-TEST(Step, AllocatesNothingAfterWarmUp) {
-  FlowSolver<2> s(Cylinder{}.config(8, 100));
+// no operator new and (without AddressSanitizer) no C allocation from any library in a step,
+// with a moving body, on one thread and on two: FFTW's plans are unbuffered and one thread
+// makes no OpenMP parallel region (libgomp allocates a team for each one-thread region)
+void expect_steps_allocate_nothing(int threads) {
+  auto config = Cylinder{}.config(8, 100);
+  config.threads = threads;
+  FlowSolver<2> s(config);
   Shape2 plate;
   plate.kind = Shape2::Kind::kPlate;
   plate.a = 1;
@@ -274,7 +306,26 @@ TEST(Step, AllocatesNothingAfterWarmUp) {
   wbtest::AllocationCounter count;
   for (int k = 0; k < 5; ++k)
     ASSERT_EQ(s.step(s.suggest_dt()), StepStatus::kOk);
-  EXPECT_EQ(count.stop(), 0);
+  const long long heap = count.heap_calls();
+  EXPECT_EQ(count.stop(), 0) << threads << " threads: operator new";
+  if (heap >= 0) {
+    EXPECT_EQ(heap, 0) << threads << " threads: malloc and friends";
+  }
+}
+
+TEST(Step, AllocatesNothingAfterWarmUp) { expect_steps_allocate_nothing(1); }
+
+TEST(Step, AllocatesNothingAfterWarmUpOnTwoThreads) { expect_steps_allocate_nothing(2); }
+
+TEST(Step, HeapCounterSeesCAllocations) {
+  // the counter of the test above can fail: a malloc below operator new is seen
+  wbtest::AllocationCounter count;
+  void *volatile p = std::malloc(64); // volatile: the pair cannot be elided
+  std::free(p);
+  const long long heap = count.heap_calls();
+  if (heap >= 0) {
+    EXPECT_EQ(heap, 1);
+  }
 }
 
 TEST(Step, ReportsDivergenceAsAStatus) {

@@ -8,6 +8,11 @@
 // replacements forward to malloc / free, which AddressSanitizer intercepts, so the asan preset
 // still checks every access. They count only while an AllocationCounter is alive, so the other
 // tests of the executable are unaffected.
+//
+// Without AddressSanitizer it also replaces glibc's malloc, calloc, realloc, memalign,
+// posix_memalign and aligned_alloc (forwarding to glibc's __libc_ functions), so that
+// heap_calls() sees what libraries allocate below operator new: FFTW's buffers, libgomp's
+// teams. Under AddressSanitizer, which owns malloc, heap_calls() is not available (-1).
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -16,6 +21,7 @@ namespace wbtest {
 
 inline std::atomic<bool> g_counting{false};
 inline std::atomic<long long> g_allocations{0};
+inline std::atomic<long long> g_heap_calls{0};
 
 inline void *counted_alloc(std::size_t size) noexcept {
   if (g_counting.load(std::memory_order_relaxed))
@@ -54,9 +60,19 @@ public:
   ~AllocationCounter() { g_counting.store(false); }
   AllocationCounter(const AllocationCounter &) = delete;
   AllocationCounter &operator=(const AllocationCounter &) = delete;
+  // operator new calls
   long long stop() {
     g_counting.store(false);
     return g_allocations.load();
+  }
+  // calls of the C allocation functions, from any library, or -1 under AddressSanitizer
+  long long heap_calls() {
+    g_counting.store(false);
+#if defined(__SANITIZE_ADDRESS__)
+    return -1;
+#else
+    return g_heap_calls.load();
+#endif
   }
 };
 
@@ -99,3 +115,45 @@ void operator delete(void *p, std::align_val_t, const std::nothrow_t &) noexcept
 void operator delete[](void *p, std::align_val_t, const std::nothrow_t &) noexcept {
   wbtest::counted_free(p);
 }
+
+#if !defined(__SANITIZE_ADDRESS__)
+// ---- glibc's C allocation functions, counted (free needs no replacement) ----
+extern "C" {
+void *__libc_malloc(std::size_t);
+void *__libc_calloc(std::size_t, std::size_t);
+void *__libc_realloc(void *, std::size_t);
+void *__libc_memalign(std::size_t, std::size_t);
+
+inline void count_heap_call() noexcept {
+  if (wbtest::g_counting.load(std::memory_order_relaxed))
+    wbtest::g_heap_calls.fetch_add(1, std::memory_order_relaxed);
+}
+void *malloc(std::size_t n) noexcept {
+  count_heap_call();
+  return __libc_malloc(n);
+}
+void *calloc(std::size_t n, std::size_t size) noexcept {
+  count_heap_call();
+  return __libc_calloc(n, size);
+}
+void *realloc(void *p, std::size_t n) noexcept {
+  count_heap_call();
+  return __libc_realloc(p, n);
+}
+void *memalign(std::size_t a, std::size_t n) noexcept {
+  count_heap_call();
+  return __libc_memalign(a, n);
+}
+void *aligned_alloc(std::size_t a, std::size_t n) noexcept {
+  count_heap_call();
+  return __libc_memalign(a, n);
+}
+int posix_memalign(void **p, std::size_t a, std::size_t n) noexcept {
+  count_heap_call();
+  if (a < sizeof(void *) || (a & (a - 1)) != 0)
+    return 22; // EINVAL
+  *p = __libc_memalign(a, n);
+  return *p ? 0 : 12; // ENOMEM
+}
+}
+#endif
