@@ -32,6 +32,20 @@ if(WB_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# LLVM's lld links the ~30 programs faster than GNU ld, most under the sanitizers
+# (docs/PERFORMANCE.md "Build time"; scripts/setup.sh installs it); GNU ld where it is missing
+include(CheckLinkerFlag)
+check_linker_flag(CXX -fuse-ld=lld WB_HAVE_LLD)
+if(WB_HAVE_LLD)
+  add_link_options(-fuse-ld=lld)
+endif()
+
+# precompiled headers (engine/CMakeLists.txt; docs/PERFORMANCE.md "Build time")
+set(WB_PCH_STD <algorithm> <array> <cmath> <complex> <functional> <map> <memory> <optional>
+  <span> <string> <string_view> <vector>)
+set(WB_PCH_ENGINE <Eigen/Dense> ${WB_PCH_STD})
+set(WB_PCH_STUDY <Eigen/Dense> <nlohmann/json.hpp> ${WB_PCH_STD})
+
 set(WB_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 add_subdirectory(engine)
 add_subdirectory(server)

@@ -34,3 +34,13 @@ target_link_libraries(wb_bench_service PRIVATE wbs_workers benchmark::benchmark 
 # wb_bench_render: plot rendering (engine/render)
 add_executable(wb_bench_render bench_render.cpp)
 target_link_libraries(wb_bench_render PRIVATE wb_report benchmark::benchmark wb_warnings)
+
+# precompiled headers of the engine (engine/CMakeLists.txt; docs/PERFORMANCE.md "Build time")
+# (not wb_bench_render: the PCH brings out a false libstdc++ -Wstringop-overflow there, as
+# for study/spec.cpp)
+foreach(t wb_bench wb_bench_service)
+  target_precompile_headers(${t} REUSE_FROM wb_pch_study)
+endforeach()
+foreach(t wb_bench_cfd wb_cfd_cylinder)
+  target_precompile_headers(${t} REUSE_FROM wb_cfd)
+endforeach()

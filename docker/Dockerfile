@@ -2,7 +2,8 @@
 # Not built in CI: our build machines have no Docker engine. Build: docker build -f docker/Dockerfile .
 FROM debian:12 AS build
 RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends \
-      build-essential cmake pkg-config git libeigen3-dev nlohmann-json3-dev libvalijson-dev \
+      build-essential cmake ninja-build lld pkg-config git libeigen3-dev nlohmann-json3-dev \
+      libvalijson-dev \
       libsqlite3-dev libcpp-httplib-dev libssl-dev libgtest-dev libgmock-dev libbenchmark-dev \
       libfftw3-dev libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core \
     && rm -rf /var/lib/apt/lists/*

@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(
-  build-essential cmake pkg-config git
+  build-essential cmake ninja-build lld pkg-config git
   libeigen3-dev nlohmann-json3-dev libvalijson-dev
   libsqlite3-dev sqlite3 libcpp-httplib-dev libssl-dev curl
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -43,4 +43,13 @@ target_include_directories(wbs_http SYSTEM PRIVATE ${HTTPLIB_INCLUDE_DIR})
 
 add_executable(wingbeat-server main.cpp)
 target_link_libraries(wingbeat-server PRIVATE wbs_http wb_warnings)
+
+# Build time (docs/PERFORMANCE.md "Build time"): api/ and workers/ compile as one unity
+# translation unit each, so nlohmann-json's templates are instantiated and optimised once per
+# library rather than once per file; everything that links the engine reuses wb_study's
+# precompiled header (Eigen, nlohmann-json).
+set_target_properties(wbs_api wbs_workers PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+foreach(t wbs_workers wbs_api wbs_http wingbeat-server)
+  target_precompile_headers(${t} REUSE_FROM wb_pch_study)
+endforeach()
 add_dependencies(wingbeat-server wingbeat)

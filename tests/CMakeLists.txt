@@ -12,34 +12,27 @@ file(GLOB WB_CASE_GROUPS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/validatio
 add_library(wb_validation STATIC validation/cases.cpp ${WB_CASE_GROUPS})
 target_link_libraries(wb_validation PUBLIC wb_study PRIVATE wb_warnings)
 target_include_directories(wb_validation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# the engine's precompiled header (engine/CMakeLists.txt). Not for the test executables nor
+# validation_report: with a GCC 12 PCH, false -Warray-bounds / -Wstringop-overflow reports
+# inside libstdc++'s std::string (inlined into our code, suppressed as a system header
+# without the PCH) stop 4 of their unity files (docs/PERFORMANCE.md "Build time").
+target_precompile_headers(wb_validation REUSE_FROM wb_pch_study)
 
 add_executable(validation_report validation/report_main.cpp)
 target_link_libraries(validation_report PRIVATE wb_validation wb_warnings)
 target_compile_definitions(validation_report PRIVATE
   WB_RECORDED_DIR="${CMAKE_CURRENT_SOURCE_DIR}/validation/recorded")
 
-foreach(dir core model kinematics aero cfd structure fsi flight energetics study render report validation cli)
-  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
-  if(srcs)
-    add_executable(test_${dir} ${srcs})
-    target_link_libraries(test_${dir} PRIVATE wb_validation wb_report GTest::gtest GTest::gtest_main
-      wb_warnings)
-    target_compile_definitions(test_${dir} PRIVATE
-      WB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-      WB_CLI_PATH="$<TARGET_FILE:wingbeat>")
-    add_dependencies(test_${dir} wingbeat)
-    gtest_discover_tests(test_${dir} DISCOVERY_TIMEOUT 60)
-  endif()
-endforeach()
-
-# dependency direction of the engine layers (DESIGN.md)
-add_test(NAME engine_layers COMMAND ${WB_SOURCE_DIR}/scripts/check-layers.sh)
+# The test executables are defined longest compile first (server/http, server/queue, flight,
+# study, ...): Ninja starts ready jobs in the order of their definition, so the last jobs of
+# the build are short ones and both cores stay busy to the end (docs/PERFORMANCE.md "Build
+# time").
 
 # the service: queue and store unit tests (in process), and HTTP, security and crash tests
 # against the real wingbeat-server binary on an ephemeral port
 find_path(WB_HTTPLIB_INCLUDE httplib.h REQUIRED)
 find_library(WB_HTTPLIB_LIBRARY cpp-httplib REQUIRED)
-foreach(dir queue http resilience)
+foreach(dir http queue resilience)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/${dir}/*_test.cpp)
   if(srcs)
     add_executable(test_server_${dir} ${srcs})
@@ -60,6 +53,24 @@ foreach(t test_server_http test_server_resilience)
     target_link_libraries(${t} PRIVATE ${WB_HTTPLIB_LIBRARY})
   endif()
 endforeach()
+
+foreach(dir flight study report render fsi structure aero kinematics cli model cfd core energetics
+    validation)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
+  if(srcs)
+    add_executable(test_${dir} ${srcs})
+    target_link_libraries(test_${dir} PRIVATE wb_validation wb_report GTest::gtest GTest::gtest_main
+      wb_warnings)
+    target_compile_definitions(test_${dir} PRIVATE
+      WB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+      WB_CLI_PATH="$<TARGET_FILE:wingbeat>")
+    add_dependencies(test_${dir} wingbeat)
+    gtest_discover_tests(test_${dir} DISCOVERY_TIMEOUT 60)
+  endif()
+endforeach()
+
+# dependency direction of the engine layers (DESIGN.md)
+add_test(NAME engine_layers COMMAND ${WB_SOURCE_DIR}/scripts/check-layers.sh)
 
 # the browser front end (web/): playwright-core drives Debian's Chromium headless against a
 # real server on an ephemeral port (tests/web/README.md); needs `npm ci --prefix tests/web`
