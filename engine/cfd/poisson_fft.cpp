@@ -3,6 +3,7 @@
 #include <fftw3.h>
 #include <mutex>
 #include <omp.h>
+#include <stdexcept>
 
 namespace wb::cfd {
 
@@ -13,6 +14,18 @@ std::mutex &planner_mutex() {
 }
 
 fftw_complex *as_fftw(std::complex<Real> *p) { return reinterpret_cast<fftw_complex *>(p); }
+
+// make(flags) plans a transform. FFTW has no unbuffered real-to-complex plan for most odd
+// lengths (17 to 1099 except 25 in FFTW 3.3.10): those are planned again with buffers, and
+// then allocate on every execution (docs/CFD.md "Allocation"); no plan at all is an error
+template <class Make> void *plan_unbuffered_if_possible(unsigned flags, const Make &make) {
+  void *p = make(flags);
+  if (p == nullptr)
+    p = make(flags & ~static_cast<unsigned>(FFTW_NO_BUFFERING));
+  if (p == nullptr)
+    throw std::runtime_error("PoissonFft: FFTW could not plan a transform for this grid");
+  return p;
+}
 int alignment(const void *p) {
   return fftw_alignment_of(const_cast<Real *>(static_cast<const Real *>(p)));
 }
@@ -57,12 +70,17 @@ PoissonFft<dim>::PoissonFft(const Grid<dim> &grid, int threads)
   auto alloc = [](std::ptrdiff_t n) {
     auto *p =
         reinterpret_cast<std::complex<Real> *>(fftw_alloc_complex(static_cast<std::size_t>(n)));
+    if (p == nullptr)
+      throw std::bad_alloc();
     std::fill(p, p + n, std::complex<Real>(0, 0));
     return p;
   };
   real_ = fftw_alloc_real(static_cast<std::size_t>(grid.cells()));
+  if (real_ == nullptr)
+    throw std::bad_alloc();
   std::fill(real_, real_ + grid.cells(), Real(0));
-  blocked_ = alloc(blocks_ * last_n_ * W);
+  // one thread: the spectrum in FFTW's natural order; several: padded to whole column blocks
+  blocked_ = alloc(threads_ == 1 ? slab_spec_ * last_n_ : blocks_ * last_n_ * W);
   const Real h2 = grid.h() * grid.h();
   const Real N = static_cast<Real>(grid.cells());
   auto term = [&](int d, std::ptrdiff_t k) {
@@ -91,10 +109,12 @@ PoissonFft<dim>::PoissonFft(const Grid<dim> &grid, int threads)
       nrev[d] = grid.n(dim - 1 - d);
     {
       std::lock_guard<std::mutex> lock(planner_mutex());
-      serial_forward_ =
-          fftw_plan_dft_r2c(dim, nrev, real_, as_fftw(blocked_), flags_ | FFTW_DESTROY_INPUT);
-      serial_backward_ =
-          fftw_plan_dft_c2r(dim, nrev, as_fftw(blocked_), real_, flags_ | FFTW_DESTROY_INPUT);
+      serial_forward_ = plan_unbuffered_if_possible(flags_ | FFTW_DESTROY_INPUT, [&](unsigned f) {
+        return static_cast<void *>(fftw_plan_dft_r2c(dim, nrev, real_, as_fftw(blocked_), f));
+      });
+      serial_backward_ = plan_unbuffered_if_possible(flags_ | FFTW_DESTROY_INPUT, [&](unsigned f) {
+        return static_cast<void *>(fftw_plan_dft_c2r(dim, nrev, as_fftw(blocked_), real_, f));
+      });
     }
     inverse_eigen_.resize(static_cast<std::size_t>(slab_spec_ * last_n_));
     for (std::ptrdiff_t s = 0; s < slab_spec_; ++s) {
@@ -123,10 +143,15 @@ PoissonFft<dim>::PoissonFft(const Grid<dim> &grid, int threads)
     }
     fftw_complex *c = as_fftw(column_scratch_[0]);
     const int n = last_n_, w = static_cast<int>(W);
-    column_forward_ = fftw_plan_many_dft(1, &n, w, c, nullptr, 1, pitch_, c, nullptr, 1, pitch_,
-                                         FFTW_FORWARD, flags_);
-    column_backward_ = fftw_plan_many_dft(1, &n, w, c, nullptr, 1, pitch_, c, nullptr, 1, pitch_,
-                                          FFTW_BACKWARD, flags_);
+    const int m = pitch_;
+    column_forward_ = plan_unbuffered_if_possible(flags_, [&](unsigned f) {
+      return static_cast<void *>(
+          fftw_plan_many_dft(1, &n, w, c, nullptr, 1, m, c, nullptr, 1, m, FFTW_FORWARD, f));
+    });
+    column_backward_ = plan_unbuffered_if_possible(flags_, [&](unsigned f) {
+      return static_cast<void *>(
+          fftw_plan_many_dft(1, &n, w, c, nullptr, 1, m, c, nullptr, 1, m, FFTW_BACKWARD, f));
+    });
   }
   std::fill(column_scratch_[0], column_scratch_[0] + W * pitch_, std::complex<Real>(0, 0));
 
@@ -157,13 +182,13 @@ void *PoissonFft<dim>::find_or_plan_slabs(std::ptrdiff_t count, Real *in, std::c
     nrev[d] = grid_.n(dim - 2 - d);
   const int howmany = static_cast<int>(count), rd = static_cast<int>(slab_real_),
             sd = static_cast<int>(slab_spec_);
-  void *plan =
-      forward ? static_cast<void *>(fftw_plan_many_dft_r2c(dim - 1, nrev, howmany, in, nullptr, 1,
-                                                           rd, as_fftw(out), nullptr, 1, sd,
-                                                           flags_ | FFTW_DESTROY_INPUT))
-              : static_cast<void *>(fftw_plan_many_dft_c2r(dim - 1, nrev, howmany, as_fftw(out),
-                                                           nullptr, 1, sd, in, nullptr, 1, rd,
-                                                           flags_ | FFTW_DESTROY_INPUT));
+  void *plan = plan_unbuffered_if_possible(flags_ | FFTW_DESTROY_INPUT, [&](unsigned f) {
+    return forward
+               ? static_cast<void *>(fftw_plan_many_dft_r2c(dim - 1, nrev, howmany, in, nullptr, 1,
+                                                            rd, as_fftw(out), nullptr, 1, sd, f))
+               : static_cast<void *>(fftw_plan_many_dft_c2r(dim - 1, nrev, howmany, as_fftw(out),
+                                                            nullptr, 1, sd, in, nullptr, 1, rd, f));
+  });
   plans_.push_back({count, ai, ao, forward, plan});
   return plan;
 }
@@ -190,7 +215,7 @@ template <int dim> void PoissonFft<dim>::solve() {
   const Real *const ie = inverse_eigen_.data();
   const std::ptrdiff_t S = slab_spec_, L = last_n_, m = pitch_, nb = blocks_;
   const auto ng = static_cast<std::ptrdiff_t>(groups_.size());
-  if (serial_forward_ != nullptr) {
+  if (threads_ == 1) {
     fftw_execute(static_cast<fftw_plan>(serial_forward_));
     const std::ptrdiff_t n = S * L;
     for (std::ptrdiff_t q = 0; q < n; ++q)
@@ -266,11 +291,11 @@ std::size_t PoissonFft<dim>::estimate_bytes(const IndexD<dim> &cells, int thread
   const Layout<dim> l(cells);
   const auto n = [](std::ptrdiff_t k) { return static_cast<std::size_t>(k); };
   constexpr std::ptrdiff_t W = kBlockWidth;
-  const std::size_t common =
-      n(l.cells) * sizeof(Real) + n(l.blocks * l.last_n * W) * sizeof(std::complex<Real>);
-  if (threads <= 1) // natural-order eigenvalues
-    return common + n(l.slab_spec * l.last_n) * sizeof(Real);
-  return common + n(l.blocks * W * l.pitch) * sizeof(Real) +
+  if (threads <= 1) // natural-order spectrum and eigenvalues
+    return n(l.cells) * sizeof(Real) +
+           n(l.slab_spec * l.last_n) * (sizeof(std::complex<Real>) + sizeof(Real));
+  return n(l.cells) * sizeof(Real) + n(l.blocks * l.last_n * W) * sizeof(std::complex<Real>) +
+         n(l.blocks * W * l.pitch) * sizeof(Real) +
          n(threads) * n(l.group * l.slab_spec + W * l.pitch) * sizeof(std::complex<Real>);
 }
 

@@ -17,12 +17,16 @@
 // Every exchange between threads reads and writes whole contiguous pieces (16 slabs x 16
 // entries, 4 KiB in 2D), never single strided values: on the 2-core host, strided reads of
 // values the other core had just written made the column phase slower on two threads than
-// on one (docs/PERFORMANCE.md "CFD"). The FFTW plans are serial, contiguous and made with
-// FFTW_NO_BUFFERING, so no execution allocates. With one thread the slab copies are pure
-// overhead: FFTW's own dim-dimensional plans (also unbuffered) do the whole transform.
+// on one (docs/PERFORMANCE.md "CFD"). With one thread the slab copies are pure overhead:
+// FFTW's own dim-dimensional plans do the whole transform.
 // Plans and buffers are made once in the constructor (FFTW_MEASURE for grids of 2^16 cells
-// or more); solve() allocates nothing. FFTW's planner is not thread-safe: construction is
-// serialised by a mutex; executing plans from several threads at once is safe.
+// or more). The plans are made with FFTW_NO_BUFFERING, so that solve() allocates nothing,
+// for every n0 that is even (or 25, or at most 15) and every n_d whose prime factors are
+// small. Otherwise FFTW allocates inside the execution (docs/CFD.md "Allocation"): it has no
+// unbuffered real-to-complex plan for most odd n0 (those are planned with buffers), and its
+// Rader and Bluestein transforms for large prime factors allocate in any case. FFTW's planner
+// is not thread-safe: construction is serialised by a mutex; executing plans from several
+// threads at once is safe. Throws std::runtime_error if FFTW cannot plan the grid at all.
 #include "cfd/grid.hpp"
 
 #include <complex>
@@ -69,9 +73,13 @@ private:
   std::ptrdiff_t blocks_ = 0;    // column blocks, ceil(slab_spec / kBlockWidth)
   std::ptrdiff_t group_ = 0;     // slabs per group
 
-  Real *real_ = nullptr;                  // rhs / phi, cells()
-  std::complex<Real> *blocked_ = nullptr; // blocks x last_n x kBlockWidth
-  std::vector<Real> inverse_eigen_;       // 1 / (lambda N) per block, column and index, pitched
+  Real *real_ = nullptr; // rhs / phi, cells()
+  // the spectrum: several threads, blocks x last_n x kBlockWidth; one thread, FFTW's natural
+  // order (slab entry fastest, slab_spec x last_n)
+  std::complex<Real> *blocked_ = nullptr;
+  // 1 / (lambda N): several threads, per block, column and index with the column pitch; one
+  // thread, in the spectrum's natural order
+  std::vector<Real> inverse_eigen_;
   std::vector<std::complex<Real> *> slab_scratch_, column_scratch_; // one of each per thread
   std::vector<SlabGroup> groups_;
   void *column_forward_ = nullptr, *column_backward_ = nullptr;

@@ -100,17 +100,46 @@ TEST(Poisson, InvertsTheDiscreteLaplacianExactly) {
 }
 
 TEST(Poisson, OddSizesPartialBlocksAndThreadsGiveTheSameExactInverse) {
-  // 25 x 15: odd row length (misaligned rows), 15 rows and 13 spectral columns are partial
-  // blocks of 8; 3 threads share fewer blocks than some of them
   for (int threads : {1, 2, 3}) {
+    // 25 x 15: odd rows (misaligned row starts), one partial group and one partial block
     EXPECT_LT(poisson_residual<2>({25, 15}, threads), 1e-10) << threads << " threads";
+    // 27 x 16: FFTW has no unbuffered real-to-complex plan for 27; planned with buffers
+    EXPECT_LT(poisson_residual<2>({27, 16}, threads), 1e-10) << threads << " threads";
+    // 64 x 40 (33 spectral columns: 3 blocks, the last of 1; 40 rows: groups of 16, 16, 8)
     EXPECT_LT(poisson_residual<2>({64, 40}, threads), 1e-9) << threads << " threads";
+    // 62 x 70: 32 spectral columns (two full blocks), 70 rows: 5 groups, the last of 6, so
+    // with 2 threads each has groups and a block of its own
+    EXPECT_LT(poisson_residual<2>({62, 70}, threads), 1e-9) << threads << " threads";
   }
 }
 
 TEST(Poisson, ThreeDimensionsInvertTheSevenPointLaplacian) {
-  for (int threads : {1, 2})
+  for (int threads : {1, 2, 3}) {
     EXPECT_LT(poisson_residual<3>({12, 10, 9}, threads), 1e-10) << threads << " threads";
+    // odd n0 (buffered plans), slabs of 45 x 12 (groups of 16 ... 4 planes of 10)
+    EXPECT_LT(poisson_residual<3>({45, 12, 20}, threads), 1e-10) << threads << " threads";
+    // an odd group size with odd slab length: plans per alignment of the group's start
+    EXPECT_LT(poisson_residual<3>({25, 79, 20}, threads), 1e-9) << threads << " threads";
+  }
+}
+
+TEST(Poisson, SolvesAllocateNothingOnMeasuredPlans) {
+  // 256^2 is planned with FFTW_MEASURE, where FFTW picked a buffered plan before (1,026
+  // allocations per solve at 1024^2): no operator new and no C allocation per solve
+  for (int threads : {1, 2}) {
+    const Grid<2> g({256, 256}, 0.1, VecD<2>::Zero());
+    PoissonFft<2> poisson(g, threads);
+    std::fill(poisson.rhs(), poisson.rhs() + g.cells(), 0.0);
+    poisson.solve(); // warm-up
+    wbtest::AllocationCounter count;
+    poisson.solve();
+    poisson.solve();
+    const long long heap = count.heap_calls();
+    EXPECT_EQ(count.stop(), 0) << threads << " threads";
+    if (heap >= 0) {
+      EXPECT_EQ(heap, 0) << threads << " threads";
+    }
+  }
 }
 
 TEST(Projection, MakesAnyFieldDivergenceFree) {

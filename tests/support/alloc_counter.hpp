@@ -14,6 +14,7 @@
 // heap_calls() sees what libraries allocate below operator new: FFTW's buffers, libgomp's
 // teams. Under AddressSanitizer, which owns malloc, heap_calls() is not available (-1).
 #include <atomic>
+#include <cerrno>
 #include <cstdlib>
 #include <new>
 
@@ -55,6 +56,7 @@ class AllocationCounter {
 public:
   AllocationCounter() {
     g_allocations.store(0);
+    g_heap_calls.store(0);
     g_counting.store(true);
   }
   ~AllocationCounter() { g_counting.store(false); }
@@ -68,7 +70,7 @@ public:
   // calls of the C allocation functions, from any library, or -1 under AddressSanitizer
   long long heap_calls() {
     g_counting.store(false);
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
     return -1;
 #else
     return g_heap_calls.load();
@@ -116,7 +118,7 @@ void operator delete[](void *p, std::align_val_t, const std::nothrow_t &) noexce
   wbtest::counted_free(p);
 }
 
-#if !defined(__SANITIZE_ADDRESS__)
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 // ---- glibc's C allocation functions, counted (free needs no replacement) ----
 extern "C" {
 void *__libc_malloc(std::size_t);
@@ -151,9 +153,12 @@ void *aligned_alloc(std::size_t a, std::size_t n) noexcept {
 int posix_memalign(void **p, std::size_t a, std::size_t n) noexcept {
   count_heap_call();
   if (a < sizeof(void *) || (a & (a - 1)) != 0)
-    return 22; // EINVAL
-  *p = __libc_memalign(a, n);
-  return *p ? 0 : 12; // ENOMEM
+    return EINVAL;
+  void *q = __libc_memalign(a, n);
+  if (q == nullptr)
+    return ENOMEM; // *p unchanged, as POSIX asks
+  *p = q;
+  return 0;
 }
 }
 #endif
