@@ -80,7 +80,7 @@ PoissonFft<dim>::PoissonFft(const Grid<dim> &grid, int threads)
     throw std::bad_alloc();
   std::fill(real_, real_ + grid.cells(), Real(0));
   // one thread: the spectrum in FFTW's natural order; several: padded to whole column blocks
-  blocked_ = alloc(threads_ == 1 ? slab_spec_ * last_n_ : blocks_ * last_n_ * W);
+  spectrum_ = alloc(threads_ == 1 ? slab_spec_ * last_n_ : blocks_ * last_n_ * W);
   const Real h2 = grid.h() * grid.h();
   const Real N = static_cast<Real>(grid.cells());
   auto term = [&](int d, std::ptrdiff_t k) {
@@ -103,17 +103,17 @@ PoissonFft<dim>::PoissonFft(const Grid<dim> &grid, int threads)
 
   if (threads_ == 1) {
     // one thread: FFTW's own dim-dimensional plans, the spectrum in its natural order in
-    // blocked_ (slab entry fastest), which is faster serially than the slab copies
+    // spectrum_ (slab entry fastest), which is faster serially than the slab copies
     int nrev[dim];
     for (int d = 0; d < dim; ++d)
       nrev[d] = grid.n(dim - 1 - d);
     {
       std::lock_guard<std::mutex> lock(planner_mutex());
       serial_forward_ = plan_unbuffered_if_possible(flags_ | FFTW_DESTROY_INPUT, [&](unsigned f) {
-        return static_cast<void *>(fftw_plan_dft_r2c(dim, nrev, real_, as_fftw(blocked_), f));
+        return static_cast<void *>(fftw_plan_dft_r2c(dim, nrev, real_, as_fftw(spectrum_), f));
       });
       serial_backward_ = plan_unbuffered_if_possible(flags_ | FFTW_DESTROY_INPUT, [&](unsigned f) {
-        return static_cast<void *>(fftw_plan_dft_c2r(dim, nrev, as_fftw(blocked_), real_, f));
+        return static_cast<void *>(fftw_plan_dft_c2r(dim, nrev, as_fftw(spectrum_), real_, f));
       });
     }
     inverse_eigen_.resize(static_cast<std::size_t>(slab_spec_ * last_n_));
@@ -201,7 +201,7 @@ template <int dim> PoissonFft<dim>::~PoissonFft() {
     if (p != nullptr)
       fftw_destroy_plan(static_cast<fftw_plan>(p));
   fftw_free(real_);
-  fftw_free(blocked_);
+  fftw_free(spectrum_);
   for (auto *p : slab_scratch_)
     fftw_free(p);
   for (auto *p : column_scratch_)
@@ -211,7 +211,7 @@ template <int dim> PoissonFft<dim>::~PoissonFft() {
 template <int dim> void PoissonFft<dim>::solve() {
   constexpr std::ptrdiff_t W = kBlockWidth;
   Real *const re = real_;
-  std::complex<Real> *const blk = blocked_;
+  std::complex<Real> *const blk = spectrum_;
   const Real *const ie = inverse_eigen_.data();
   const std::ptrdiff_t S = slab_spec_, L = last_n_, m = pitch_, nb = blocks_;
   const auto ng = static_cast<std::ptrdiff_t>(groups_.size());

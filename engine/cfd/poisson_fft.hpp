@@ -76,7 +76,7 @@ private:
   Real *real_ = nullptr; // rhs / phi, cells()
   // the spectrum: several threads, blocks x last_n x kBlockWidth; one thread, FFTW's natural
   // order (slab entry fastest, slab_spec x last_n)
-  std::complex<Real> *blocked_ = nullptr;
+  std::complex<Real> *spectrum_ = nullptr;
   // 1 / (lambda N): several threads, per block, column and index with the column pitch; one
   // thread, in the spectrum's natural order
   std::vector<Real> inverse_eigen_;
