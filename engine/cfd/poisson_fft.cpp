@@ -29,9 +29,7 @@ template <class Make> void *plan_unbuffered_if_possible(unsigned flags, const Ma
 int alignment(const void *p) {
   return fftw_alignment_of(const_cast<Real *>(static_cast<const Real *>(p)));
 }
-} // namespace
 
-namespace {
 // the sizes the constructor derives from the cells (one definition for it and the estimate)
 template <int dim> struct Layout {
   std::ptrdiff_t cells = 1, slab_real, slab_spec, blocks, group;
@@ -100,6 +98,17 @@ PoissonFft<dim>::PoissonFft(const Grid<dim> &grid, int threads)
     }
     return lambda;
   };
+  // inverse_eigen_[index(s, k)] = 1 / (lambda N) for slab spectral entry s and last-dimension
+  // index k (0 for the mean); each layout below gives its own index
+  auto fill_eigen = [&](const auto &index) {
+    for (std::ptrdiff_t s = 0; s < slab_spec_; ++s) {
+      bool zero = true;
+      const Real ls = slab_term(s, zero);
+      for (int k = 0; k < last_n_; ++k)
+        inverse_eigen_[static_cast<std::size_t>(index(s, k))] =
+            zero && k == 0 ? 0.0 : 1.0 / ((ls + term(dim - 1, k)) * N);
+    }
+  };
 
   if (threads_ == 1) {
     // one thread: FFTW's own dim-dimensional plans, the spectrum in its natural order in
@@ -117,13 +126,7 @@ PoissonFft<dim>::PoissonFft(const Grid<dim> &grid, int threads)
       });
     }
     inverse_eigen_.resize(static_cast<std::size_t>(slab_spec_ * last_n_));
-    for (std::ptrdiff_t s = 0; s < slab_spec_; ++s) {
-      bool zero = true;
-      const Real ls = slab_term(s, zero);
-      for (int k = 0; k < last_n_; ++k)
-        inverse_eigen_[static_cast<std::size_t>(k * slab_spec_ + s)] =
-            zero && k == 0 ? 0.0 : 1.0 / ((ls + term(dim - 1, k)) * N);
-    }
+    fill_eigen([&](std::ptrdiff_t s, int k) { return k * slab_spec_ + s; });
     return;
   }
 
@@ -158,14 +161,7 @@ PoissonFft<dim>::PoissonFft(const Grid<dim> &grid, int threads)
   // eigenvalues in the column scratch's order: block j, column c (slab spectral entry
   // 16 j + c), last-dimension index k; 0 in the padding
   inverse_eigen_.assign(static_cast<std::size_t>(blocks_ * W * pitch_), 0.0);
-  for (std::ptrdiff_t j = 0; j < blocks_; ++j)
-    for (std::ptrdiff_t c = 0; c < W && j * W + c < slab_spec_; ++c) {
-      bool zero = true;
-      const Real ls = slab_term(j * W + c, zero);
-      for (int k = 0; k < last_n_; ++k)
-        inverse_eigen_[static_cast<std::size_t>((j * W + c) * pitch_ + k)] =
-            zero && k == 0 ? 0.0 : 1.0 / ((ls + term(dim - 1, k)) * N);
-    }
+  fill_eigen([&](std::ptrdiff_t s, int k) { return s * pitch_ + k; });
 }
 
 // real-to-complex (or back) over dimensions 0 .. dim-2 of `count` consecutive slabs; a plan is
