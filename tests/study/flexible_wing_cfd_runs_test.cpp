@@ -421,12 +421,13 @@ TEST(FlexibleWingCfdRuns, StopCancelsTheRun) {
     if (++calls == 1)
       stop.store(true);
   };
-  const auto t0 = std::chrono::steady_clock::now();
   const RunResult r = run_spec(cfg, control);
   EXPECT_EQ(r.status, RunStatus::kCancelled);
   EXPECT_NE(r.error.find("cancelled"), std::string::npos) << r.error;
-  // within a wingbeat or two of the request
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 3.0);
+  // progress comes once per wingbeat and the stop flag is read every 64 steps, so the run ends
+  // inside the wingbeat after the request: no second progress report (counted, not timed, so a
+  // slow sanitizer build on a busy host cannot fail it)
+  EXPECT_EQ(calls, 1);
 }
 
 } // namespace
