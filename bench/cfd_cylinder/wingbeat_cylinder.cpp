@@ -6,7 +6,7 @@
 //
 // usage: wb_cfd_cylinder OUT.csv [--ppd N] [--x0 X] [--x1 X] [--half-height Y] [--sponge W]
 //                        [--cfl C] [--threads T] [--end T] [--kick-omega W] [--re 100]
-//                        [--mask-width 1] [--mask-offset 1] [--kick-from 0] [--kick-time 2]
+//                        [--mask-width 1] [--mask-offset 0.5] [--kick-from 0] [--kick-time 2]
 //                        [--kick-ramp 1]
 // D = 1 m, U = 1 m/s, nu = 1 / Re m^2/s; lengths in D, times in D/U.
 #include "cfd/navier_stokes.hpp"
@@ -24,12 +24,12 @@ int main(int argc, char **argv) {
     std::fprintf(stderr,
                  "usage: %s OUT.csv [--ppd 24] [--x0 -12] [--x1 20] [--half-height 16] "
                  "[--sponge 2] [--cfl 0.5] [--threads 1] [--end 80] [--kick-omega 1] [--re 100] "
-                 "[--mask-width 1] [--mask-offset 1]\n",
+                 "[--mask-width 1] [--mask-offset 0.5]\n",
                  argv[0]);
     return 2;
   }
   double ppd = 24, x0 = -12, x1 = 20, ym = 16, sponge = 2, cfl = 0.5, end = 80, kick = 1, re = 100;
-  double mask_width = 1, mask_offset = 1, kick_from = 0, kick_time = 2, kick_ramp = 1;
+  double mask_width = 1, mask_offset = 0.5, kick_from = 0, kick_time = 2, kick_ramp = 1;
   int threads = 1;
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string k = argv[i];

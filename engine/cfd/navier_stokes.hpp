@@ -59,8 +59,10 @@ template <int dim> struct FlowConfig {
   Real penalty_time_s = 0;
   Real mask_half_width_cells = 1; // smoothing half-width eps of the mask over h [-]
   // where the smoothing band sits: chi = S(d + offset eps), S the band about 0; 1 puts the
-  // whole band inside the body, 0 centres it on the surface (docs/CFD.md "Mask")
-  Real mask_offset = 1;
+  // whole band inside the body, 0 centres it on the surface. 0.5 (three quarters inside) has
+  // the smallest boundary error measured: the Re = 100 cylinder's St is the same to 0.1 % at
+  // 16, 24 and 32 cells per D, where 1 puts it 2.8 % high at 16 (docs/CFD.md "Mask")
+  Real mask_offset = 0.5;
   Real cfl = 0.5;            // target dt (sum_a max |u_a|) / h [-]
   Real viscous_number = 0.5; // target dt nu 2 dim / h^2 [-] (explicit limit about 1.25)
   Real dt_max_s = std::numeric_limits<Real>::infinity();

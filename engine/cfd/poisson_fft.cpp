@@ -1,5 +1,7 @@
 #include "cfd/poisson_fft.hpp"
 
+#include <algorithm>
+#include <cstring>
 #include <fftw3.h>
 #include <mutex>
 #include <omp.h>
@@ -30,38 +32,27 @@ int alignment(const void *p) {
   return fftw_alignment_of(const_cast<Real *>(static_cast<const Real *>(p)));
 }
 
-// the sizes the constructor derives from the cells (one definition for it and the estimate)
-template <int dim> struct Layout {
-  std::ptrdiff_t cells = 1, slab_real, slab_spec, blocks, group;
-  int last_n, pitch;
-  explicit Layout(const IndexD<dim> &n) {
-    for (int d = 0; d < dim; ++d)
-      cells *= n[static_cast<std::size_t>(d)];
-    last_n = n[dim - 1];
-    slab_real = cells / last_n;
-    slab_spec = slab_real / n[0] * (n[0] / 2 + 1);
-    blocks = (slab_spec + PoissonFft<dim>::kBlockWidth - 1) / PoissonFft<dim>::kBlockWidth;
-    // one cache line more than the length, so that a power-of-two length does not put the
-    // 16 values of one index into one cache set
-    pitch = last_n + 4;
-    // slabs per group: up to 16 (4 KiB pieces in 2D), fewer when slabs are large (3D)
-    group = std::clamp<std::ptrdiff_t>(16384 / slab_spec, 1, 16);
-  }
-};
 } // namespace
+
+template <int dim> PoissonFft<dim>::Layout::Layout(const IndexD<dim> &n) {
+  for (int d = 0; d < dim; ++d)
+    cells *= n[static_cast<std::size_t>(d)];
+  last_n = n[dim - 1];
+  slab_real = cells / last_n;
+  slab_spec = slab_real / n[0] * (n[0] / 2 + 1);
+  blocks = (slab_spec + kBlockWidth - 1) / kBlockWidth;
+  // one cache line more than the length, so that a power-of-two length does not put the
+  // 16 values of one index into one cache set
+  pitch = last_n + 4;
+  // slabs per group: up to 16 (4 KiB pieces in 2D), fewer when slabs are large (3D)
+  group = std::clamp<std::ptrdiff_t>(16384 / slab_spec, 1, 16);
+}
 
 template <int dim>
 PoissonFft<dim>::PoissonFft(const Grid<dim> &grid, int threads)
-    : grid_(grid), threads_(std::max(1, threads)) {
+    : grid_(grid), lay_(grid.n()), threads_(std::max(1, threads)) {
   constexpr std::ptrdiff_t W = kBlockWidth;
   const int nx_spec = grid.n(0) / 2 + 1;
-  const Layout<dim> layout(grid.n());
-  last_n_ = layout.last_n;
-  slab_real_ = layout.slab_real;
-  slab_spec_ = layout.slab_spec;
-  blocks_ = layout.blocks;
-  pitch_ = layout.pitch;
-  group_ = layout.group;
   // FFTW_NO_BUFFERING: plans that would allocate a buffer on every execution are not chosen
   flags_ = (grid.cells() >= (1 << 16) ? FFTW_MEASURE : FFTW_ESTIMATE) | FFTW_NO_BUFFERING;
 
@@ -78,7 +69,7 @@ PoissonFft<dim>::PoissonFft(const Grid<dim> &grid, int threads)
     throw std::bad_alloc();
   std::fill(real_, real_ + grid.cells(), Real(0));
   // one thread: the spectrum in FFTW's natural order; several: padded to whole column blocks
-  spectrum_ = alloc(threads_ == 1 ? slab_spec_ * last_n_ : blocks_ * last_n_ * W);
+  spectrum_ = alloc(threads_ == 1 ? lay_.slab_spec * lay_.last_n : lay_.blocks * lay_.last_n * W);
   const Real h2 = grid.h() * grid.h();
   const Real N = static_cast<Real>(grid.cells());
   auto term = [&](int d, std::ptrdiff_t k) {
@@ -101,10 +92,10 @@ PoissonFft<dim>::PoissonFft(const Grid<dim> &grid, int threads)
   // inverse_eigen_[index(s, k)] = 1 / (lambda N) for slab spectral entry s and last-dimension
   // index k (0 for the mean); each layout below gives its own index
   auto fill_eigen = [&](const auto &index) {
-    for (std::ptrdiff_t s = 0; s < slab_spec_; ++s) {
+    for (std::ptrdiff_t s = 0; s < lay_.slab_spec; ++s) {
       bool zero = true;
       const Real ls = slab_term(s, zero);
-      for (int k = 0; k < last_n_; ++k)
+      for (int k = 0; k < lay_.last_n; ++k)
         inverse_eigen_[static_cast<std::size_t>(index(s, k))] =
             zero && k == 0 ? 0.0 : 1.0 / ((ls + term(dim - 1, k)) * N);
     }
@@ -125,28 +116,28 @@ PoissonFft<dim>::PoissonFft(const Grid<dim> &grid, int threads)
         return static_cast<void *>(fftw_plan_dft_c2r(dim, nrev, as_fftw(spectrum_), real_, f));
       });
     }
-    inverse_eigen_.resize(static_cast<std::size_t>(slab_spec_ * last_n_));
-    fill_eigen([&](std::ptrdiff_t s, int k) { return k * slab_spec_ + s; });
+    inverse_eigen_.resize(static_cast<std::size_t>(lay_.slab_spec * lay_.last_n));
+    fill_eigen([&](std::ptrdiff_t s, int k) { return k * lay_.slab_spec + s; });
     return;
   }
 
   for (int t = 0; t < threads_; ++t) {
-    slab_scratch_.push_back(alloc(group_ * slab_spec_));
-    column_scratch_.push_back(alloc(W * pitch_));
+    slab_scratch_.push_back(alloc(lay_.group * lay_.slab_spec));
+    column_scratch_.push_back(alloc(W * lay_.pitch));
   }
   {
     std::lock_guard<std::mutex> lock(planner_mutex());
-    for (std::ptrdiff_t s = 0; s < last_n_; s += group_) {
+    for (std::ptrdiff_t s = 0; s < lay_.last_n; s += lay_.group) {
       SlabGroup g;
       g.first = s;
-      g.count = std::min(group_, last_n_ - s);
-      g.forward = find_or_plan_slabs(g.count, real_ + s * slab_real_, slab_scratch_[0], true);
-      g.backward = find_or_plan_slabs(g.count, real_ + s * slab_real_, slab_scratch_[0], false);
+      g.count = std::min(lay_.group, lay_.last_n - s);
+      g.forward = find_or_plan_slabs(g.count, real_ + s * lay_.slab_real, slab_scratch_[0], true);
+      g.backward = find_or_plan_slabs(g.count, real_ + s * lay_.slab_real, slab_scratch_[0], false);
       groups_.push_back(g);
     }
     fftw_complex *c = as_fftw(column_scratch_[0]);
-    const int n = last_n_, w = static_cast<int>(W);
-    const int m = pitch_;
+    const int n = lay_.last_n, w = static_cast<int>(W);
+    const int m = lay_.pitch;
     column_forward_ = plan_unbuffered_if_possible(flags_, [&](unsigned f) {
       return static_cast<void *>(
           fftw_plan_many_dft(1, &n, w, c, nullptr, 1, m, c, nullptr, 1, m, FFTW_FORWARD, f));
@@ -156,12 +147,12 @@ PoissonFft<dim>::PoissonFft(const Grid<dim> &grid, int threads)
           fftw_plan_many_dft(1, &n, w, c, nullptr, 1, m, c, nullptr, 1, m, FFTW_BACKWARD, f));
     });
   }
-  std::fill(column_scratch_[0], column_scratch_[0] + W * pitch_, std::complex<Real>(0, 0));
+  std::fill(column_scratch_[0], column_scratch_[0] + W * lay_.pitch, std::complex<Real>(0, 0));
 
   // eigenvalues in the column scratch's order: block j, column c (slab spectral entry
   // 16 j + c), last-dimension index k; 0 in the padding
-  inverse_eigen_.assign(static_cast<std::size_t>(blocks_ * W * pitch_), 0.0);
-  fill_eigen([&](std::ptrdiff_t s, int k) { return s * pitch_ + k; });
+  inverse_eigen_.assign(static_cast<std::size_t>(lay_.blocks * W * lay_.pitch), 0.0);
+  fill_eigen([&](std::ptrdiff_t s, int k) { return s * lay_.pitch + k; });
 }
 
 // real-to-complex (or back) over dimensions 0 .. dim-2 of `count` consecutive slabs; a plan is
@@ -176,8 +167,8 @@ void *PoissonFft<dim>::find_or_plan_slabs(std::ptrdiff_t count, Real *in, std::c
   int nrev[dim - 1]; // FFTW takes the slowest dimension first: reverse ours
   for (int d = 0; d < dim - 1; ++d)
     nrev[d] = grid_.n(dim - 2 - d);
-  const int howmany = static_cast<int>(count), rd = static_cast<int>(slab_real_),
-            sd = static_cast<int>(slab_spec_);
+  const int howmany = static_cast<int>(count), rd = static_cast<int>(lay_.slab_real),
+            sd = static_cast<int>(lay_.slab_spec);
   void *plan = plan_unbuffered_if_possible(flags_ | FFTW_DESTROY_INPUT, [&](unsigned f) {
     return forward
                ? static_cast<void *>(fftw_plan_many_dft_r2c(dim - 1, nrev, howmany, in, nullptr, 1,
@@ -209,7 +200,7 @@ template <int dim> void PoissonFft<dim>::solve() {
   Real *const re = real_;
   std::complex<Real> *const blk = spectrum_;
   const Real *const ie = inverse_eigen_.data();
-  const std::ptrdiff_t S = slab_spec_, L = last_n_, m = pitch_, nb = blocks_;
+  const std::ptrdiff_t S = lay_.slab_spec, L = lay_.last_n, m = lay_.pitch, nb = lay_.blocks;
   const auto ng = static_cast<std::ptrdiff_t>(groups_.size());
   if (threads_ == 1) {
     fftw_execute(static_cast<fftw_plan>(serial_forward_));
@@ -228,7 +219,7 @@ template <int dim> void PoissonFft<dim>::solve() {
 #pragma omp for schedule(static)
     for (std::ptrdiff_t i = 0; i < ng; ++i) {
       const SlabGroup &g = groups_[static_cast<std::size_t>(i)];
-      fftw_execute_dft_r2c(static_cast<fftw_plan>(g.forward), re + g.first * slab_real_,
+      fftw_execute_dft_r2c(static_cast<fftw_plan>(g.forward), re + g.first * lay_.slab_real,
                            as_fftw(slab));
       for (std::ptrdiff_t j = 0; j < nb; ++j) {
         std::complex<Real> *dst = blk + (j * L + g.first) * W;
@@ -268,7 +259,7 @@ template <int dim> void PoissonFft<dim>::solve() {
             dst[r * S + c] = src[r * W + c];
       }
       fftw_execute_dft_c2r(static_cast<fftw_plan>(g.backward), as_fftw(slab),
-                           re + g.first * slab_real_);
+                           re + g.first * lay_.slab_real);
     }
   }
 }
@@ -284,7 +275,7 @@ template <int dim> void PoissonFft<dim>::solve_into(Real *phi) {
 
 template <int dim>
 std::size_t PoissonFft<dim>::estimate_bytes(const IndexD<dim> &cells, int threads) {
-  const Layout<dim> l(cells);
+  const Layout l(cells);
   const auto n = [](std::ptrdiff_t k) { return static_cast<std::size_t>(k); };
   constexpr std::ptrdiff_t W = kBlockWidth;
   if (threads <= 1) // natural-order spectrum and eigenvalues

@@ -63,15 +63,22 @@ private:
   };
   void *find_or_plan_slabs(std::ptrdiff_t count, Real *in, std::complex<Real> *out, bool forward);
 
+  // the sizes derived from the cells (one definition for the solver and estimate_bytes)
+  struct Layout {
+    std::ptrdiff_t cells = 1;
+    std::ptrdiff_t slab_real = 0; // real values per slab (n_0 ... n_(dim-2))
+    std::ptrdiff_t slab_spec = 0; // complex values per slab (n_0/2+1) n_1 ... n_(dim-2)
+    std::ptrdiff_t blocks = 0;    // column blocks, ceil(slab_spec / kBlockWidth)
+    std::ptrdiff_t group = 0;     // slabs per group
+    int last_n = 0;               // n_(dim-1), the column length
+    int pitch = 0;                // column pitch in the column scratch [complex values]
+    explicit Layout(const IndexD<dim> &n);
+  };
+
   const Grid<dim> grid_;
+  const Layout lay_;
   int threads_ = 1;
   unsigned flags_ = 0;
-  std::ptrdiff_t slab_real_ = 0; // real values per slab (n_0 ... n_(dim-2))
-  std::ptrdiff_t slab_spec_ = 0; // complex values per slab (n_0/2+1) n_1 ... n_(dim-2)
-  int last_n_ = 0;               // n_(dim-1), the column length
-  int pitch_ = 0;                // column pitch in the column scratch [complex values]
-  std::ptrdiff_t blocks_ = 0;    // column blocks, ceil(slab_spec / kBlockWidth)
-  std::ptrdiff_t group_ = 0;     // slabs per group
 
   Real *real_ = nullptr; // rhs / phi, cells()
   // the spectrum: several threads, blocks x last_n x kBlockWidth; one thread, FFTW's natural

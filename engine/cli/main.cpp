@@ -171,9 +171,9 @@ int main(int argc, char **argv) {
       const auto &fw = cfg.flexible_wing;
       std::cout << "valid: 2D " << (fw.setup.flexible ? "flexible" : "rigid") << " wing strip, "
                 << e.cells_x << " x " << e.cells_y << " cells (" << fw.setup.cells_per_chord
-                << " per chord), " << e.steps_per_cycle << " steps per wingbeat, about "
-                << e.flexible_cycles + e.rigid_cycles << " wingbeats ("
-                << (fw.options.trim ? "trim, " : "")
+                << " per chord), " << e.steps_per_cycle << " steps per wingbeat, "
+                << (fw.options.trim ? "at most " : "about ") << e.flexible_cycles + e.rigid_cycles
+                << " wingbeats (" << (fw.options.trim ? "trim with every iteration counted, " : "")
                 << (fw.options.derivatives ? "derivatives, " : "")
                 << (fw.options.rigid_comparison ? "rigid comparison, " : "") << e.cell_steps
                 << " cell steps, about " << e.seconds << " s on " << fw.setup.threads

@@ -61,14 +61,27 @@ public:
           throw FlowFailed{w.failure()};
       }
       ++done_;
-      if (o_.progress)
-        o_.progress(stage,
-                    std::min<Real>(1, static_cast<Real>(done_) /
-                                          static_cast<Real>(std::max<long long>(1, total_))));
+      report(stage);
     }
   }
 
+  long long done() const { return done_; }
+  // the plan's bound counted cycles that will not run (a trim that converged early): the
+  // progress fraction is over what is left, reported at once
+  void drop(long long cycles, const std::string &stage) {
+    if (cycles <= 0)
+      return;
+    total_ = std::max(done_, total_ - cycles);
+    report(stage);
+  }
+
 private:
+  void report(const std::string &stage) const {
+    if (o_.progress)
+      o_.progress(stage, std::min<Real>(1, static_cast<Real>(done_) /
+                                               static_cast<Real>(std::max<long long>(1, total_))));
+  }
+
   const CfdHoverOptions &o_;
   long long total_;
   long long done_ = 0;
@@ -283,7 +296,11 @@ void analyse_wing(Context &cx, const FlexibleWingSetup &setup, const FlapControl
   cx.run.cycles(w, o.startup_cycles, name + ": start from rest");
   a.controls = c0;
   if (do_trim) {
+    // cfd_hover_cycles counts every trim iteration; give back the ones not used
+    const long long before = cx.run.done();
     trim(cx, w, a, name + ": trim");
+    const long long bound = (o.settle_cycles + o.average_cycles) * (5LL + o.max_trim_iterations);
+    cx.run.drop(bound - (cx.run.done() - before), name + ": trimmed");
   } else {
     a.residuals =
         residuals(last_means(w, o.average_cycles), w.scales().weight_N, setup.wing_length_m);

@@ -153,6 +153,9 @@ FlexibleWingFlow::FlexibleWingFlow(const FlexibleWingSetup &setup, const FlapCon
   fc.far_field = [this](Real) { return wind_; };
   fc.cfl = S.cfl;
   fc.threads = std::max(1, S.threads);
+  // the whole smoothing band inside the chord's 4-cell mask, as in every recorded seed 001
+  // result (tests/validation/recorded/flexible_wing.md); the solver's default is 0.5
+  fc.mask_offset = 1;
   flow_ = std::make_unique<cfd::FlowSolver<2>>(fc);
   if (sc.mask_thickness_m < flow_->min_solid_thickness() * (1 - 1e-12))
     bad("mask_thickness_cells", "must be at least 4 cells (the solid mask's minimum)");

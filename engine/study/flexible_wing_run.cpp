@@ -310,13 +310,14 @@ std::vector<Problem> flexible_wing_limit_problems(const FlexibleWingConfig &c,
   if (max_work > 0 && work > max_work)
     out.push_back(
         {"/flexible_wing/analysis",
-         "the /flexible_wing run takes about " + fmt(e.flexible_cycles + e.rigid_cycles) +
-             " wingbeats (" + fmt(e.flexible_cycles) + " of the flexible wing at " +
-             fmt(kFlexibleWingSubiterationsPerStep) + " flow sub-iterations a step, " +
-             fmt(e.rigid_cycles) + " of the rigid wing) x " + std::to_string(e.steps_per_cycle) +
-             " steps on " + grid + " = " + fmt(e.cell_steps) + " cell steps (" + fmt(work) +
-             " units of work, one per " + fmt(kCellStepsPerWork) + " cell steps; about " +
-             fmt(e.seconds) + " s on " + std::to_string(c.setup.threads) +
+         "the /flexible_wing run takes " + std::string(c.options.trim ? "up to " : "about ") +
+             fmt(e.flexible_cycles + e.rigid_cycles) + " wingbeats (" +
+             (c.options.trim ? "every trim iteration counted; " : "") + fmt(e.flexible_cycles) +
+             " of the flexible wing at " + fmt(kFlexibleWingSubiterationsPerStep) +
+             " flow sub-iterations a step, " + fmt(e.rigid_cycles) + " of the rigid wing) x " +
+             std::to_string(e.steps_per_cycle) + " steps on " + grid + " = " + fmt(e.cell_steps) +
+             " cell steps (" + fmt(work) + " units of work, one per " + fmt(kCellStepsPerWork) +
+             " cell steps; about " + fmt(e.seconds) + " s on " + std::to_string(c.setup.threads) +
              " threads); the limit is " + fmt(max_work) +
              " units: fewer cycles (startup, settle, average, trim iterations, derivatives, the "
              "rigid comparison) or a coarser grid"});

@@ -8,8 +8,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 namespace wb {
 namespace {
@@ -110,6 +112,26 @@ TEST(CfdHover, TrimMovesTheLiftTowardsTheWeight) {
   EXPECT_LT(h[1].residuals[1], -0.2);
   EXPECT_LT(std::abs(r.flexible.residuals[1]), 0.8 * std::abs(h[1].residuals[1]));
   EXPECT_GT(r.flexible.controls.amplitude_rad, c.amplitude_rad);
+}
+
+// cfd_hover_cycles bounds the trim by all its iterations; a trim that needs fewer gives the
+// rest back, so progress still ends at 1 rather than at the fraction of the bound that ran
+TEST(CfdHover, ProgressEndsAtOneWhenTheTrimConvergesEarly) {
+  CfdHoverOptions o = quick();
+  o.trim = true;
+  o.trim_tolerance = 100; // the start is trimmed: no trim cycles at all
+  o.derivatives = false;
+  o.rigid_comparison = false;
+  std::vector<Real> fractions;
+  o.progress = [&](const std::string &, Real f) { fractions.push_back(f); };
+  const CfdHoverResult r = analyse_cfd_hover(tiny(), FlapControls{}, o);
+  ASSERT_TRUE(r.ok) << r.failure;
+  EXPECT_TRUE(r.flexible.trimmed);
+  EXPECT_GT(cfd_hover_cycles(o), o.startup_cycles); // the bound counts the trim
+  // one report per startup cycle and one when the trim gives its cycles back
+  ASSERT_EQ(fractions.size(), static_cast<std::size_t>(o.startup_cycles) + 1);
+  EXPECT_TRUE(std::is_sorted(fractions.begin(), fractions.end()));
+  EXPECT_DOUBLE_EQ(fractions.back(), 1.0);
 }
 
 TEST(CfdHover, StopAbandonsTheAnalysis) {
