@@ -121,7 +121,8 @@ public:
   const BodyLoads<dim> &loads(std::size_t body) const { return loads_[body]; }
   Real penalty_time() const { return eta_; }
   // the thinnest body whose mask reaches chi = 1 on its mid-line, 2 (1 + offset) eps [m]
-  // (4 h by default): thinner plates and chords are partly porous (docs/CFD.md "Mask")
+  // (3 h by default, 4 h at offset 1): thinner plates and chords are partly porous
+  // (docs/CFD.md "Mask")
   Real min_solid_thickness() const { return 2 * (1 + cfg_.mask_offset) * eps_; }
   Real sponge_time() const { return eta_sponge_; }
 

@@ -176,9 +176,9 @@ int main(int argc, char **argv) {
                 << " wingbeats (" << (fw.options.trim ? "trim with every iteration counted, " : "")
                 << (fw.options.derivatives ? "derivatives, " : "")
                 << (fw.options.rigid_comparison ? "rigid comparison, " : "") << e.cell_steps
-                << " cell steps, about " << e.seconds << " s on " << fw.setup.threads
-                << (fw.setup.threads == 1 ? " thread" : " threads") << ", " << e.bytes / 1048576.0
-                << " MiB)\n";
+                << " cell steps, " << (fw.options.trim ? "at most about " : "about ") << e.seconds
+                << " s on " << fw.setup.threads << (fw.setup.threads == 1 ? " thread" : " threads")
+                << ", " << e.bytes / 1048576.0 << " MiB)\n";
       return 0;
     }
     if (cmd == "validate" && cfg.cfd.enabled) {

@@ -46,6 +46,12 @@ Means last_means(const FlexibleWingFlow &w, int n) {
   return m;
 }
 
+// the most cycles trim() runs: the Jacobian's 3 columns and its base, every Newton iteration
+// and the re-evaluation of the best controls, settle + average cycles each
+long long trim_cycle_bound(const CfdHoverOptions &o) {
+  return static_cast<long long>(o.settle_cycles + o.average_cycles) * (5LL + o.max_trim_iterations);
+}
+
 class Runner {
 public:
   Runner(const CfdHoverOptions &o, long long total_cycles) : o_(o), total_(total_cycles) {}
@@ -72,6 +78,8 @@ public:
     if (cycles <= 0)
       return;
     total_ = std::max(done_, total_ - cycles);
+    if (o_.stop && o_.stop()) // a stop asked for in the last report ends here, unreported
+      throw Stopped{};
     report(stage);
   }
 
@@ -299,8 +307,7 @@ void analyse_wing(Context &cx, const FlexibleWingSetup &setup, const FlapControl
     // cfd_hover_cycles counts every trim iteration; give back the ones not used
     const long long before = cx.run.done();
     trim(cx, w, a, name + ": trim");
-    const long long bound = (o.settle_cycles + o.average_cycles) * (5LL + o.max_trim_iterations);
-    cx.run.drop(bound - (cx.run.done() - before), name + ": trimmed");
+    cx.run.drop(trim_cycle_bound(o) - (cx.run.done() - before), name + ": trim done");
   } else {
     a.residuals =
         residuals(last_means(w, o.average_cycles), w.scales().weight_N, setup.wing_length_m);
@@ -326,11 +333,10 @@ void analyse_wing(Context &cx, const FlexibleWingSetup &setup, const FlapControl
 } // namespace
 
 long long cfd_hover_cycles(const CfdHoverOptions &o) {
-  const long long eval = o.settle_cycles + o.average_cycles;
   const long long deriv = o.derivative_settle_cycles + o.derivative_average_cycles;
   long long per_wing = o.startup_cycles;
   if (o.trim)
-    per_wing += eval * (5 + o.max_trim_iterations);
+    per_wing += trim_cycle_bound(o);
   if (o.derivatives)
     per_wing += 6 * deriv;
   per_wing += std::max(0, o.free_flight_cycles);
@@ -339,7 +345,7 @@ long long cfd_hover_cycles(const CfdHoverOptions &o) {
     long long rigid =
         o.startup_cycles + (o.derivatives ? 6 * deriv : 0) + std::max(0, o.free_flight_cycles);
     if (o.trim && o.trim_rigid)
-      rigid += eval * (5 + o.max_trim_iterations);
+      rigid += trim_cycle_bound(o);
     total += rigid;
   }
   return total;

@@ -317,8 +317,9 @@ std::vector<Problem> flexible_wing_limit_problems(const FlexibleWingConfig &c,
              " flow sub-iterations a step, " + fmt(e.rigid_cycles) + " of the rigid wing) x " +
              std::to_string(e.steps_per_cycle) + " steps on " + grid + " = " + fmt(e.cell_steps) +
              " cell steps (" + fmt(work) + " units of work, one per " + fmt(kCellStepsPerWork) +
-             " cell steps; about " + fmt(e.seconds) + " s on " + std::to_string(c.setup.threads) +
-             " threads); the limit is " + fmt(max_work) +
+             " cell steps; " + (c.options.trim ? "at most about " : "about ") + fmt(e.seconds) +
+             " s on " + std::to_string(c.setup.threads) + " threads); the limit is " +
+             fmt(max_work) +
              " units: fewer cycles (startup, settle, average, trim iterations, derivatives, the "
              "rigid comparison) or a coarser grid"});
   return out;

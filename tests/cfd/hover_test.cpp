@@ -69,7 +69,7 @@ HoverResult fly(const Hover &hv) {
   Shape2 e;
   e.kind = Shape2::Kind::kEllipse;
   e.a = 0.5;
-  e.b = 0.125; // thickness 1/4 chord: the 4 cells a mask needs for a solid core (docs/CFD.md)
+  e.b = 0.125; // thickness 1/4 chord: 4 cells, a solid core of a cell (docs/CFD.md "Mask")
   RigidBody2 wing(e, [&](Real t) { return hv.pose(t); });
   s.add_body(&wing, true);
   FlowRunOptions<2> o;

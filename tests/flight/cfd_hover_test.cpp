@@ -102,6 +102,8 @@ TEST(CfdHover, TrimMovesTheLiftTowardsTheWeight) {
   o.max_step_rad = 10 * kPi / 180;
   o.derivatives = false;
   o.rigid_comparison = false;
+  std::vector<Real> fractions;
+  o.progress = [&](const std::string &, Real f) { fractions.push_back(f); };
   FlapControls c;
   c.amplitude_rad = 55 * kPi / 180; // lift about (55/72)^2 of the weight
   const CfdHoverResult r = analyse_cfd_hover(tiny(), c, o);
@@ -112,6 +114,13 @@ TEST(CfdHover, TrimMovesTheLiftTowardsTheWeight) {
   EXPECT_LT(h[1].residuals[1], -0.2);
   EXPECT_LT(std::abs(r.flexible.residuals[1]), 0.8 * std::abs(h[1].residuals[1]));
   EXPECT_GT(r.flexible.controls.amplitude_rad, c.amplitude_rad);
+  // progress over a trim with Newton steps: monotone, at 1 at the end, within the bound
+  const long long cycles = r.flexible.steps / r.scales.steps_per_cycle;
+  EXPECT_LE(cycles, cfd_hover_cycles(o));
+  EXPECT_GT(cycles, o.startup_cycles + 4LL * (o.settle_cycles + o.average_cycles));
+  ASSERT_FALSE(fractions.empty());
+  EXPECT_TRUE(std::is_sorted(fractions.begin(), fractions.end()));
+  EXPECT_DOUBLE_EQ(fractions.back(), 1.0);
 }
 
 // cfd_hover_cycles bounds the trim by all its iterations; a trim that needs fewer gives the
@@ -132,6 +141,14 @@ TEST(CfdHover, ProgressEndsAtOneWhenTheTrimConvergesEarly) {
   ASSERT_EQ(fractions.size(), static_cast<std::size_t>(o.startup_cycles) + 1);
   EXPECT_TRUE(std::is_sorted(fractions.begin(), fractions.end()));
   EXPECT_DOUBLE_EQ(fractions.back(), 1.0);
+
+  // a stop asked for in the last startup report ends the analysis before the trim's report
+  fractions.clear();
+  o.stop = [&] { return fractions.size() >= static_cast<std::size_t>(o.startup_cycles); };
+  const CfdHoverResult stopped = analyse_cfd_hover(tiny(), FlapControls{}, o);
+  EXPECT_FALSE(stopped.ok);
+  EXPECT_EQ(stopped.failure, "stopped");
+  EXPECT_EQ(fractions.size(), static_cast<std::size_t>(o.startup_cycles));
 }
 
 TEST(CfdHover, StopAbandonsTheAnalysis) {
