@@ -32,9 +32,13 @@ FlowConfig<2> cylinder_box(int n, int threads) {
   return c;
 }
 
+// arguments: cells per side, threads, pressure increment (1, the default) or plain projection
 void BM_CfdStep(benchmark::State &state) {
   const int n = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
-  FlowSolver<2> s(cylinder_box(n, threads));
+  const bool incremental = state.range(2) != 0;
+  FlowConfig<2> config = cylinder_box(n, threads);
+  config.incremental_pressure = incremental;
+  FlowSolver<2> s(config);
   Shape2 circle;
   circle.a = 0.5;
   RigidBody2 body(circle, fixed_motion(Eigen::Vector2d::Zero()));
@@ -51,11 +55,16 @@ void BM_CfdStep(benchmark::State &state) {
       benchmark::Counter(cells * static_cast<double>(state.iterations()) * 1e-9,
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["bytes_per_cell"] =
-      static_cast<double>(FlowSolver<2>::estimate_bytes({n, n}, threads)) / cells;
+      static_cast<double>(FlowSolver<2>::estimate_bytes({n, n}, threads, incremental)) / cells;
   state.counters["threads"] = threads;
 }
 BENCHMARK(BM_CfdStep)
-    ->ArgsProduct({{256, 512, 1024}, {1, 2}})
+    ->ArgsProduct({{256, 512, 1024}, {1, 2}, {1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+// the plain projection beside it: what the pressure increment's extra sweep costs
+BENCHMARK(BM_CfdStep)
+    ->ArgsProduct({{512, 1024}, {1}, {0}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -7,7 +7,8 @@
 // usage: wb_cfd_cylinder OUT.csv [--ppd N] [--x0 X] [--x1 X] [--half-height Y] [--sponge W]
 //                        [--sponge-time ETA_SP] [--cfl C] [--threads T] [--end T] [--kick-omega W]
 //                        [--re 100]
-//                        [--mask-width 1] [--mask-offset 0.5] [--kick-from 0] [--kick-time 2]
+//                        [--mask-width 1] [--mask-offset 0.5] [--incremental-pressure 1|0]
+//                        [--kick-from 0] [--kick-time 2]
 //                        [--kick-ramp 1] [--profile U.csv] [--profile-window 30]
 // --sponge-time sets the sponge's relaxation time eta_sp [s] (0: the solver's default 0.1 w / U);
 // --profile writes the time-mean u over the last --profile-window time units along x, on the
@@ -38,7 +39,8 @@ int main(int argc, char **argv) {
                  "usage: %s OUT.csv [--ppd 24] [--x0 -32] [--x1 20] [--half-height 16] "
                  "[--sponge 2] [--sponge-time 0.05] [--cfl 0.5] [--threads 1] [--end 80] "
                  "[--kick-omega 1] [--re 100] "
-                 "[--mask-width 1] [--mask-offset 0.5] [--profile U.csv] [--profile-window 30]\n",
+                 "[--mask-width 1] [--mask-offset 0.5] [--incremental-pressure 1] "
+                 "[--profile U.csv] [--profile-window 30]\n",
                  argv[0]);
     return 2;
   }
@@ -47,6 +49,7 @@ int main(int argc, char **argv) {
   std::string profile;        // CSV of the time-mean u along x; empty: none
   double profile_window = 30; // the last time units it averages over
   double mask_width = 1, mask_offset = 0.5, kick_from = 0, kick_time = 2, kick_ramp = 1;
+  bool incremental = FlowConfig<2>{}.incremental_pressure; // the solver's default
   int threads = 1;
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
@@ -87,12 +90,15 @@ int main(int argc, char **argv) {
       mask_width = v;
     else if (k == "--mask-offset")
       mask_offset = v;
+    else if (k == "--incremental-pressure")
+      incremental = v != 0;
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
     }
   }
   FlowConfig<2> c;
+  c.incremental_pressure = incremental;
   c.h_m = 1.0 / ppd;
   c.cells = {static_cast<int>(std::lround((x1 - x0) * ppd)),
              static_cast<int>(std::lround(2 * ym * ppd))};

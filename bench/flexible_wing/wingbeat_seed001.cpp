@@ -5,7 +5,11 @@
 //   wb_seed001_hover [--ppd N] [--ratio F] [--startup N] [--settle N] [--average N]
 //                    [--derivative-settle N] [--derivative-average N] [--du F] [--dq F]
 //                    [--alt-iyy I] [--no-trim] [--trim-iterations N] [--free-flight N] [--no-rigid]
-//                    [--threads N] out.md
+//                    [--threads N] [--width C] [--height C] [--hinge-height F] [--sponge C]
+//                    [--sponge-time S] [--starts N] out.md
+//
+// --starts N repeats the derivative cases from N successive hover cycles (mean and standard
+// error of the mean; CfdHoverOptions::derivative_starts).
 //
 // Writes a markdown report: trim, the nine derivatives of each wing beside seed 001's, the
 // eigenvalues (also with I_yy = --alt-iyy, 5.1e-13 kg m^2 by default; 0 leaves that out) and
@@ -46,12 +50,25 @@ void wing_rows(std::FILE *f, const char *name, const CfdWingAnalysis &a, const F
     std::fprintf(f, " (%.2f, %.2f, %.2f | %.3f, %.3f, %.3f)", t.controls.amplitude_rad * kDeg,
                  t.controls.stroke_plane_rad * kDeg, t.controls.offset_rad * kDeg, t.residuals[0],
                  t.residuals[1], t.residuals[2]);
-  std::fprintf(f, "\n\n| derivative | value | unit | per mass (X, Z over m; M over I_yy) |\n"
-                  "|---|---|---|---|\n");
-  for (int i = 0; i < 9; ++i)
-    std::fprintf(f, "| %s | %.4g | %s | %.4g |\n", kLongitudinalDerivativeNames[i],
-                 a.derivatives[static_cast<std::size_t>(i)], kLongitudinalDerivativeUnits[i],
-                 a.derivatives_per_mass[static_cast<std::size_t>(i)]);
+  const bool spread = !a.derivative_samples.empty();
+  std::fprintf(f,
+               "\n\n| derivative | value | unit | per mass (X, Z over m; M over I_yy) |%s\n"
+               "|---|---|---|---|%s\n",
+               spread ? " standard error of the mean, per mass | per start, per mass |" : "",
+               spread ? "---|---|" : "");
+  for (int i = 0; i < 9; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const Real scale = i < 6 ? S.mass_kg : S.Iyy_kg_m2;
+    std::fprintf(f, "| %s | %.4g | %s | %.4g |", kLongitudinalDerivativeNames[i], a.derivatives[k],
+                 kLongitudinalDerivativeUnits[i], a.derivatives_per_mass[k]);
+    if (spread) {
+      std::fprintf(f, " %.3g |", a.derivative_std_error_per_mass[k]);
+      for (const auto &d : a.derivative_samples)
+        std::fprintf(f, " %.4g", d[k] / scale);
+      std::fprintf(f, " |");
+    }
+    std::fprintf(f, "\n");
+  }
   std::fprintf(f, "\nEigenvalues of A (seed 001 eq. 2.4), 1/s and per wingbeat:\n\n");
   for (const auto &m : a.modes)
     std::fprintf(f, "- %.4g %s %.4gi 1/s (%.4g %s %.4gi per wingbeat): %s\n", m.eigenvalue.real(),
@@ -121,6 +138,8 @@ int main(int argc, char **argv) {
       o.derivative_settle_cycles = std::atoi(next());
     else if (!std::strcmp(argv[i], "--derivative-average"))
       o.derivative_average_cycles = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--starts"))
+      o.derivative_starts = std::atoi(next());
     else if (!std::strcmp(argv[i], "--du"))
       o.velocity_fraction = std::atof(next());
     else if (!std::strcmp(argv[i], "--dq"))
@@ -137,6 +156,16 @@ int main(int argc, char **argv) {
       o.rigid_comparison = false;
     else if (!std::strcmp(argv[i], "--threads"))
       s.threads = std::atoi(next());
+    else if (!std::strcmp(argv[i], "--width"))
+      s.domain_width_chords = std::atof(next());
+    else if (!std::strcmp(argv[i], "--height"))
+      s.domain_height_chords = std::atof(next());
+    else if (!std::strcmp(argv[i], "--hinge-height"))
+      s.hinge_height_fraction = std::atof(next());
+    else if (!std::strcmp(argv[i], "--sponge"))
+      s.sponge_chords = std::atof(next());
+    else if (!std::strcmp(argv[i], "--sponge-time"))
+      s.sponge_time_s = std::atof(next());
     else if (argv[i][0] == '-') {
       std::fprintf(stderr, "unknown option %s\n", argv[i]);
       return 2;
@@ -171,13 +200,22 @@ int main(int argc, char **argv) {
   std::fprintf(f,
                "U = %.4g m/s, Re = %.1f, k = %.4f, E = %.3g Pa, Pi0 = %.4g, Pi1 = %.4g; grid "
                "%d x %d, %d steps per cycle; startup %d, settle %d, average %d cycles; "
-               "derivatives: settle %d, average %d cycles, du = %.3g U, dq = %.3g x 2 pi f; "
+               "derivatives: settle %d, average %d cycles, %d start(s), du = %.3g U, dq = %.3g x 2 "
+               "pi f; "
                "wall %.0f s%s%s\n",
                sc.reference_velocity_m_s, sc.reynolds, sc.reduced_frequency, sc.youngs_modulus_Pa,
                sc.pi0, sc.pi1, sc.cells_x, sc.cells_y, sc.steps_per_cycle, o.startup_cycles,
                o.settle_cycles, o.average_cycles, o.derivative_settle_cycles,
-               o.derivative_average_cycles, o.velocity_fraction, o.rate_fraction, r.wall_s,
-               r.ok ? "" : "; FAILED: ", r.ok ? "" : r.failure.c_str());
+               o.derivative_average_cycles, o.derivative_starts, o.velocity_fraction,
+               o.rate_fraction, r.wall_s, r.ok ? "" : "; FAILED: ", r.ok ? "" : r.failure.c_str());
+  char eta[64] = "0.1 w / U (the solver's default)";
+  if (s.sponge_time_s > 0)
+    std::snprintf(eta, sizeof eta, "%.3g s", s.sponge_time_s);
+  std::fprintf(f,
+               "\nBox %.4g x %.4g chords, hinge at %.3g of the height, sponge %.3g chords with "
+               "eta_sp %s\n",
+               s.domain_width_chords, s.domain_height_chords, s.hinge_height_fraction,
+               s.sponge_chords, eta);
   if (r.flexible.done)
     wing_rows(f, "Flexible", r.flexible, s, alt_Iyy);
   if (r.rigid.done)
@@ -188,12 +226,22 @@ int main(int argc, char **argv) {
                     "| seed 001 ratio |\n|---|---|---|---|---|---|---|\n");
     const Real xf = r.flexible.derivatives_per_mass[0], xr = r.rigid.derivatives_per_mass[0];
     const Real mf = r.flexible.derivatives_per_mass[8], mr = r.rigid.derivatives_per_mass[8];
-    std::fprintf(f, "| X_u/m [1/s] | %.4g | %.4g | %.3g | -120.3 | -19.0 | 6.33 |\n", xf, xr,
-                 xf / xr);
+    // "value ± standard error" when the derivatives come from several starts
+    auto pm = [](const CfdWingAnalysis &a, std::size_t i) {
+      char buf[64];
+      if (a.derivative_samples.empty())
+        std::snprintf(buf, sizeof buf, "%.4g", a.derivatives_per_mass[i]);
+      else
+        std::snprintf(buf, sizeof buf, "%.4g ± %.2g", a.derivatives_per_mass[i],
+                      a.derivative_std_error_per_mass[i]);
+      return std::string(buf);
+    };
+    std::fprintf(f, "| X_u/m [1/s] | %s | %s | %.3g | -120.3 | -19.0 | 6.33 |\n",
+                 pm(r.flexible, 0).c_str(), pm(r.rigid, 0).c_str(), xf / xr);
     std::fprintf(f,
-                 "| M_q/I_yy [1/s per rad/s] | %.4g | %.4g | %.3g | -114.4 | -66.3 | "
+                 "| M_q/I_yy [1/s per rad/s] | %s | %s | %.3g | -114.4 | -66.3 | "
                  "1.73 |\n",
-                 mf, mr, mf / mr);
+                 pm(r.flexible, 8).c_str(), pm(r.rigid, 8).c_str(), mf / mr);
     std::fprintf(f,
                  "| largest real part [1/s] | %.4g | %.4g | | < 0 (all stable) | > 0 "
                  "(unstable pair) | |\n",

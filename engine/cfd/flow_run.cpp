@@ -9,7 +9,7 @@ namespace wb::cfd {
 template <int dim>
 FlowEstimate estimate_flow(const FlowConfig<dim> &c, Real duration_s, Real max_speed_m_s) {
   FlowEstimate e;
-  e.bytes = FlowSolver<dim>::estimate_bytes(c.cells, c.threads);
+  e.bytes = FlowSolver<dim>::estimate_bytes(c.cells, c.threads, c.incremental_pressure);
   Real dt = c.dt_max_s;
   const Real speed = std::max(max_speed_m_s, c.reference_speed_m_s);
   if (speed > 0)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 namespace wb::cfd {
 
@@ -132,6 +133,8 @@ FlowSolver<dim>::FlowSolver(FlowConfig<dim> config)
   }
   p_mean_.assign(n, 0.0);
   chi_c_.assign(n, 0.0);
+  if (cfg_.incremental_pressure)
+    p_last_.assign(static_cast<std::size_t>(grid_.cells()), 0.0);
   poisson_ = std::make_unique<PoissonFft<dim>>(grid_, cfg_.threads);
   const Real h = grid_.h(), nu = cfg_.viscosity_m2_s;
   // default permeability time: a penalization layer sqrt(nu eta) of h / 10, and no longer
@@ -283,8 +286,10 @@ void FlowSolver<dim>::set_velocity(const std::function<VecD<dim>(const VecD<dim>
   for (int a = 0; a < dim; ++a)
     w_[static_cast<std::size_t>(a)] = u_[static_cast<std::size_t>(a)];
   std::fill(p_mean_.begin(), p_mean_.end(), 0.0);
+  std::fill(p_last_.begin(), p_last_.end(), 0.0);
   project_combine(1.0, 0.0, 0.0);
   std::fill(p_mean_.begin(), p_mean_.end(), 0.0);
+  std::fill(p_last_.begin(), p_last_.end(), 0.0); // that was a potential, not a pressure
   if (!bodies_.empty())
     build_masks(time_, true);
   for (auto &f : u_)
@@ -407,6 +412,7 @@ template <int dim> void FlowSolver<dim>::project_combine(Real dt, Real weight, R
     u0[static_cast<std::size_t>(a)] = u0_[static_cast<std::size_t>(a)].data();
   }
   const bool accumulate = weight != 0, first = a0 == 0;
+  const bool incremental = !p_last_.empty();
   const Real b0 = 1 - a0;
   const Idx n1 = grid_.n(1), n2 = dim == 3 ? grid_.n(dim - 1) : 1;
   for_rows(cfg_.threads, rows, [&](Idx r) {
@@ -417,7 +423,17 @@ template <int dim> void FlowSolver<dim>::project_combine(Real dt, Real weight, R
     const Real *__restrict pn1 = P + (j + 1 < n1 ? r + 1 : r - (n1 - 1)) * n0;
     const Real *__restrict pn2 = P + (k + 1 < n2 ? r + n1 : r - n1 * (n2 - 1)) * n0;
     Real *__restrict pmr = pm + p0;
-    if (accumulate && first) // the first stage starts the sum
+    if (incremental) { // the pressure is the last one plus this increment
+      Real *__restrict pl = p_last_.data() + r * n0;
+      for (Idx i = 0; i < n0; ++i)
+        pl[i] += pr[i];
+      if (accumulate && first)
+        for (Idx i = 0; i < n0; ++i)
+          pmr[i] = weight * pl[i];
+      else if (accumulate)
+        for (Idx i = 0; i < n0; ++i)
+          pmr[i] += weight * pl[i];
+    } else if (accumulate && first) // the first stage starts the sum
       for (Idx i = 0; i < n0; ++i)
         pmr[i] = weight * pr[i];
     else if (accumulate)
@@ -441,6 +457,37 @@ template <int dim> void FlowSolver<dim>::project_combine(Real dt, Real weight, R
       Real *__restrict o2 = u[dim - 1] + p0;
       for (Idx i = 0; i < n0; ++i)
         o2[i] = a0 * u02[i] + b0 * (w2[i] - dt_h * (pn2[i] - pr[i]));
+    } else {
+      (void)pn2;
+    }
+  });
+}
+
+template <int dim> void FlowSolver<dim>::apply_last_pressure(Real dt) {
+  const Idx n0 = grid_.n(0), n1 = grid_.n(1), n2 = dim == 3 ? grid_.n(dim - 1) : 1;
+  const Real dt_h = dt / grid_.h();
+  const Real *P = p_last_.data();
+  std::array<Real *, dim> w{};
+  for (int a = 0; a < dim; ++a)
+    w[static_cast<std::size_t>(a)] = w_[static_cast<std::size_t>(a)].data();
+  for_rows(cfg_.threads, grid_.rows(), [&](Idx r) {
+    const Idx p0 = grid_.row_start(r);
+    const Real *__restrict pr = P + r * n0;
+    // the rows above in directions 1 (and 2), with the periodic wrap (as project_combine)
+    const Idx j = r % n1, k = r / n1;
+    const Real *__restrict pn1 = P + (j + 1 < n1 ? r + 1 : r - (n1 - 1)) * n0;
+    const Real *__restrict pn2 = P + (k + 1 < n2 ? r + n1 : r - n1 * (n2 - 1)) * n0;
+    Real *__restrict w0 = w[0] + p0;
+    Real *__restrict w1 = w[1] + p0;
+    for (Idx i = 0; i + 1 < n0; ++i)
+      w0[i] -= dt_h * (pr[i + 1] - pr[i]);
+    w0[n0 - 1] -= dt_h * (pr[0] - pr[n0 - 1]);
+    for (Idx i = 0; i < n0; ++i)
+      w1[i] -= dt_h * (pn1[i] - pr[i]);
+    if constexpr (dim == 3) {
+      Real *__restrict w2 = w[dim - 1] + p0;
+      for (Idx i = 0; i < n0; ++i)
+        w2[i] -= dt_h * (pn2[i] - pr[i]);
     } else {
       (void)pn2;
     }
@@ -519,6 +566,8 @@ template <int dim> StepStatus FlowSolver<dim>::step(Real dt) {
       for (auto &f : u_)
         grid_.fill_ghosts(f.data());
     advect_diffuse<dim>(grid_, uk, w_, dt, cfg_.viscosity_m2_s, cfg_.threads);
+    if (!p_last_.empty()) // incremental_pressure (the one test project_combine uses too)
+      apply_last_pressure(dt);
     penalize(dt, tk, bw[k]);
     project_combine(dt, bw[k], a0[k]);
   }
@@ -646,6 +695,7 @@ template <int dim> void FlowSolver<dim>::save(Checkpoint &cp) const {
   cp.u = u_;
   cp.chi = chi_;
   cp.p_mean = p_mean_;
+  cp.p_last = p_last_;
   cp.chi_c = chi_c_;
   cp.pen = pen_;
   cp.centres = centres_;
@@ -664,6 +714,10 @@ template <int dim> void FlowSolver<dim>::restore(const Checkpoint &cp) {
   u_ = cp.u;
   chi_ = cp.chi;
   p_mean_ = cp.p_mean;
+  if (cp.p_last.size() != p_last_.size())
+    throw std::invalid_argument("FlowSolver::restore: a checkpoint of the other projection "
+                                "(incremental_pressure differs)");
+  p_last_ = cp.p_last;
   chi_c_ = cp.chi_c;
   pen_ = cp.pen;
   centres_ = cp.centres;
@@ -812,13 +866,18 @@ VecD<dim> FlowSolver<dim>::control_volume_force(const VecD<dim> &lo_x, const Vec
 }
 
 template <int dim>
-std::size_t FlowSolver<dim>::estimate_bytes(const IndexD<dim> &cells, int threads) {
-  std::size_t padded = 1;
-  for (int d = 0; d < dim; ++d)
+std::size_t FlowSolver<dim>::estimate_bytes(const IndexD<dim> &cells, int threads,
+                                            bool incremental_pressure) {
+  std::size_t padded = 1, interior = 1;
+  for (int d = 0; d < dim; ++d) {
     padded *= static_cast<std::size_t>(cells[static_cast<std::size_t>(d)] + 2);
-  // u, u0, w, chi per component; p_mean, chi_c; the Poisson solver's buffers and scratch
+    interior *= static_cast<std::size_t>(cells[static_cast<std::size_t>(d)]);
+  }
+  // u, u0, w, chi per component; p_mean, chi_c; the last pressure (incremental); the Poisson
+  // solver's buffers and scratch
   const std::size_t fields = 4 * dim + 2;
-  return fields * padded * sizeof(Real) + PoissonFft<dim>::estimate_bytes(cells, threads);
+  return fields * padded * sizeof(Real) + (incremental_pressure ? interior * sizeof(Real) : 0) +
+         PoissonFft<dim>::estimate_bytes(cells, threads);
 }
 
 template class FlowSolver<2>;

@@ -63,6 +63,16 @@ template <int dim> struct FlowConfig {
   // the smallest boundary error measured: the Re = 100 cylinder's St is the same to 0.1 % at
   // 16, 24 and 32 cells per D, where 1 puts it 2.8 % high at 16 (docs/CFD.md "Mask")
   Real mask_offset = 0.5;
+  // pressure-increment projection (the default): every stage applies the last stage's
+  // pressure gradient before the penalization and the sponge, and the projection solves for
+  // the increment only. The plain projection (false) leaves -dt grad p inside the mask after
+  // each stage, a slip at the boundary of first order in dt: on the Re = 100 cylinder at 16
+  // cells per D its mean C_D is 1.319, 1.297 and 1.285 at CFL 0.5, 0.25 and 0.125, and the
+  // steady Re = 40 one 1.5694, 1.5608 and 1.5561; the increment gives 1.5508 at both CFL 0.5
+  // and 0.25 (docs/CFD.md "Time splitting at the body"). The two differ only through the
+  // penalization and the sponge (the projection removes any gradient), so without a mask and
+  // a sponge they agree to round-off; with them the difference spreads through the flow.
+  bool incremental_pressure = true;
   Real cfl = 0.5;            // target dt (sum_a max |u_a|) / h [-]
   Real viscous_number = 0.5; // target dt nu 2 dim / h^2 [-] (explicit limit about 1.25)
   Real dt_max_s = std::numeric_limits<Real>::infinity();
@@ -148,7 +158,8 @@ public:
   VecD<dim> control_volume_force(const VecD<dim> &lo, const VecD<dim> &hi);
 
   // memory the solver will hold for a grid of that size [B]
-  static std::size_t estimate_bytes(const IndexD<dim> &cells, int threads = 1);
+  static std::size_t estimate_bytes(const IndexD<dim> &cells, int threads = 1,
+                                    bool incremental_pressure = true);
 
 private:
   struct PenaltyFace {
@@ -165,7 +176,7 @@ public:
   // held a state of that size.
   struct Checkpoint {
     std::array<Field, dim> u, chi;
-    Field p_mean, chi_c;
+    Field p_mean, chi_c, p_last;
     std::array<std::vector<PenaltyFace>, dim> pen;
     std::vector<std::ptrdiff_t> centres;
     std::vector<BodyLoads<dim>> loads, carry, carry_prev;
@@ -183,8 +194,11 @@ private:
   void build_sponge();
   void penalize(Real dt, Real t, Real weight); // implicit penalty and sponge on w
   // w -= dt grad p with lap p = div w / dt, then u = a0 u0 + (1 - a0) w; p_mean += weight p
+  // (with incremental_pressure, p is the increment over p_last_, and p_last_ and p_mean take
+  // the sum)
   void project_combine(Real dt, Real weight, Real a0);
-  void measure(Real dt); // diagnostics
+  void apply_last_pressure(Real dt); // w -= dt grad p_last_ (incremental_pressure)
+  void measure(Real dt);             // diagnostics
   Real chi_of(Real d) const;
 
   FlowConfig<dim> cfg_;
@@ -192,6 +206,9 @@ private:
   std::unique_ptr<PoissonFft<dim>> poisson_;
   std::array<Field, dim> u_, u0_, w_, chi_;
   Field p_mean_, chi_c_;
+  // the last stage's pressure, rows of n0 without ghosts as the Poisson solver's (periodic);
+  // empty without incremental_pressure
+  Field p_last_;
   std::vector<Body<dim> *> bodies_;
   std::vector<bool> moving_;
   std::vector<bool> sampling_; // bodies that take their distributed load (Body::samples_loads)

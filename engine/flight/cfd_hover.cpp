@@ -236,10 +236,13 @@ void snapshots(const FlexibleWingFlow &w, const std::vector<std::vector<V2>> &cy
   }
 }
 
-void derivatives(Context &cx, FlexibleWingFlow &w, CfdWingAnalysis &a) {
+// the nine derivatives (flight/stability order, SI) by central differences from checkpoint
+// cp; the +du case's chords go to a.perturbed_chords when `keep_chords`
+Derivatives9 derivatives_from(Context &cx, FlexibleWingFlow &w,
+                              const FlexibleWingFlow::Checkpoint &cp, CfdWingAnalysis &a,
+                              bool keep_chords, const std::string &start) {
   const auto &o = cx.o;
   const auto &S = cx.setup;
-  auto cp = w.make_checkpoint();
   const Real du = o.velocity_fraction * w.scales().reference_velocity_m_s;
   const Real dq = o.rate_fraction * 2 * kPi * S.frequency_hz;
   Means plus[3], minus[3];
@@ -248,24 +251,64 @@ void derivatives(Context &cx, FlexibleWingFlow &w, CfdWingAnalysis &a) {
   for (int v = 0; v < 3; ++v) {
     for (int sign : {1, -1}) {
       const Real d = sign * (v < 2 ? du : dq);
-      const std::string stage =
-          std::string(a.flexible ? "flexible" : "rigid") + " wing: derivatives in " + names[v];
-      const bool keep = v == 0 && sign > 0;
-      const Means m = perturbed(cx, w, *cp, v == 0 ? d : 0, v == 1 ? d : 0, v == 2 ? d : 0, stage,
+      const std::string stage = std::string(a.flexible ? "flexible" : "rigid") +
+                                " wing: derivatives in " + names[v] + start;
+      const bool keep = keep_chords && v == 0 && sign > 0;
+      const Means m = perturbed(cx, w, cp, v == 0 ? d : 0, v == 1 ? d : 0, v == 2 ? d : 0, stage,
                                 keep ? &chords : nullptr);
       (sign > 0 ? plus : minus)[v] = m;
       if (keep)
         snapshots(w, chords, o.chord_snapshots, a.perturbed_chords);
     }
   }
+  Derivatives9 D{};
   for (int v = 0; v < 3; ++v) {
     const Real d = 2 * (v < 2 ? du : dq);
-    a.derivatives[static_cast<std::size_t>(v)] = (plus[v].X - minus[v].X) / d;
-    a.derivatives[static_cast<std::size_t>(3 + v)] = (plus[v].Z - minus[v].Z) / d;
-    a.derivatives[static_cast<std::size_t>(6 + v)] = (plus[v].M - minus[v].M) / d;
+    D[static_cast<std::size_t>(v)] = (plus[v].X - minus[v].X) / d;
+    D[static_cast<std::size_t>(3 + v)] = (plus[v].Z - minus[v].Z) / d;
+    D[static_cast<std::size_t>(6 + v)] = (plus[v].M - minus[v].M) / d;
   }
-  for (std::size_t i = 0; i < 9; ++i)
-    a.derivatives_per_mass[i] = a.derivatives[i] / (i < 6 ? S.mass_kg : S.Iyy_kg_m2);
+  return D;
+}
+
+void derivatives(Context &cx, FlexibleWingFlow &w, CfdWingAnalysis &a) {
+  const auto &o = cx.o;
+  const auto &S = cx.setup;
+  const int n = o.derivative_starts;
+  const std::string name = a.flexible ? "flexible wing" : "rigid wing";
+  auto cp0 = w.make_checkpoint();
+  a.derivative_samples.clear();
+  std::unique_ptr<FlexibleWingFlow::Checkpoint> next;
+  for (int k = 0; k < n; ++k) {
+    const FlexibleWingFlow::Checkpoint &cp = k == 0 ? *cp0 : *next;
+    const std::string start =
+        n > 1 ? " (start " + std::to_string(k + 1) + " of " + std::to_string(n) + ")" : "";
+    a.derivative_samples.push_back(derivatives_from(cx, w, cp, a, k == 0, start));
+    if (k + 1 < n) {
+      // the next start: one more hover cycle from this one (the trimmed controls, body held)
+      w.restore(cp);
+      cx.run.cycles(w, 1, name + ": hover to the next derivative start");
+      next = w.make_checkpoint();
+    }
+  }
+  // the mean over the starts and the standard error of that mean
+  for (std::size_t i = 0; i < 9; ++i) {
+    Real mean = 0;
+    for (const auto &d : a.derivative_samples)
+      mean += d[i] / n;
+    Real ss = 0;
+    for (const auto &d : a.derivative_samples)
+      ss += (d[i] - mean) * (d[i] - mean);
+    a.derivatives[i] = mean;
+    a.derivative_std_error[i] = n > 1 ? std::sqrt(ss / (n - 1) / n) : 0;
+  }
+  if (n == 1)
+    a.derivative_samples.clear();
+  for (std::size_t i = 0; i < 9; ++i) {
+    const Real scale = i < 6 ? S.mass_kg : S.Iyy_kg_m2;
+    a.derivatives_per_mass[i] = a.derivatives[i] / scale;
+    a.derivative_std_error_per_mass[i] = a.derivative_std_error[i] / scale;
+  }
   BodyRates ref; // hover: u0 = w0 = 0
   a.A = longitudinal_matrix(a.derivatives, S.mass_kg, S.Iyy_kg_m2, ref, 0, S.gravity_m_s2);
   a.modes = analyse_modes(a.A, S.frequency_hz, 1e-9 * a.A.cwiseAbs().maxCoeff());
@@ -277,7 +320,7 @@ void derivatives(Context &cx, FlexibleWingFlow &w, CfdWingAnalysis &a) {
       ++a.unstable_oscillatory_pairs;
   }
   a.stable = a.max_real_part_per_s < 0;
-  w.restore(*cp);
+  w.restore(*cp0);
 }
 
 void free_flight(Context &cx, FlexibleWingFlow &w, CfdWingAnalysis &a) {
@@ -337,13 +380,16 @@ long long cfd_hover_cycles(const CfdHoverOptions &o) {
   long long per_wing = o.startup_cycles;
   if (o.trim)
     per_wing += trim_cycle_bound(o);
+  // every start runs the six cases; each start after the first one hover cycle before
+  const long long starts = std::clamp(o.derivative_starts, 1, 64);
+  const long long deriv_all = starts * 6 * deriv + (starts - 1);
   if (o.derivatives)
-    per_wing += 6 * deriv;
+    per_wing += deriv_all;
   per_wing += std::max(0, o.free_flight_cycles);
   long long total = per_wing;
   if (o.rigid_comparison) {
     long long rigid =
-        o.startup_cycles + (o.derivatives ? 6 * deriv : 0) + std::max(0, o.free_flight_cycles);
+        o.startup_cycles + (o.derivatives ? deriv_all : 0) + std::max(0, o.free_flight_cycles);
     if (o.trim && o.trim_rigid)
       rigid += trim_cycle_bound(o);
     total += rigid;
@@ -361,6 +407,7 @@ CfdHoverResult analyse_cfd_hover(const FlexibleWingSetup &setup, const FlapContr
   o.average_cycles = std::max(1, o.average_cycles);
   o.derivative_settle_cycles = std::max(0, o.derivative_settle_cycles);
   o.derivative_average_cycles = std::max(1, o.derivative_average_cycles);
+  o.derivative_starts = std::clamp(o.derivative_starts, 1, 64);
   o.chord_snapshots = std::clamp(o.chord_snapshots, 1, 64);
   Runner run(o, cfd_hover_cycles(o));
   Context cx{setup, o, run};

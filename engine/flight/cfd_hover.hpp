@@ -61,6 +61,13 @@ struct CfdHoverOptions {
   // averaged (seed 001 §2.4: one period, no settling)
   int derivative_settle_cycles = 0;
   int derivative_average_cycles = 1;
+  // hover states the derivative cases start from: 1 is seed 001's one equilibrium; n > 1
+  // repeats every case from the ends of n successive hover cycles and gives the mean, with the
+  // standard error of that mean (the spread of a 2D hover wake's response from one cycle to the
+  // next; successive cycles are correlated and a new start-up or trim is not covered, so it is
+  // a lower bound on the uncertainty; docs/CFD.md "Flexible wing"). Costs n - 1 hover cycles
+  // more besides the cases.
+  int derivative_starts = 1;
   bool rigid_comparison = true; // the rigid wing with the flexible hover schedule
   bool trim_rigid = true;       // re-trim the rigid wing (same schedule)
   int free_flight_cycles = 0;   // released from hover, each wing
@@ -96,6 +103,11 @@ struct CfdWingAnalysis {
   // derivatives (flight/stability order: X_u X_w X_q Z_u Z_w Z_q M_u M_w M_q), SI
   Derivatives9 derivatives{};
   Derivatives9 derivatives_per_mass{}; // X, Z over m; M over I_yy
+  // with derivative_starts n > 1: each start's derivatives (SI), and the standard error of
+  // their mean, s / sqrt(n) (SI and per mass); zero with one start
+  std::vector<Derivatives9> derivative_samples;
+  Derivatives9 derivative_std_error{};
+  Derivatives9 derivative_std_error_per_mass{};
   Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
   std::vector<Mode> modes;
   Real max_real_part_per_s = 0;

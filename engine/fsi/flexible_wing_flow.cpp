@@ -101,6 +101,8 @@ FlexibleWingFlow::FlexibleWingFlow(const FlexibleWingSetup &setup, const FlapCon
     bad("cells_per_chord", "must lie in [8, 256]");
   if (!(S.cfl > 0 && S.cfl <= 1))
     bad("cfl", "must lie in (0, 1]");
+  if (!(S.sponge_time_s >= 0 && S.sponge_time_s <= 1))
+    bad("sponge_time_s", "must lie in [0, 1] s (0: the solver's default)");
   if (!(S.tolerance > 0))
     bad("tolerance", "must be positive");
   if (S.max_subiterations < 1 || S.max_subiterations > 1000)
@@ -149,6 +151,7 @@ FlexibleWingFlow::FlexibleWingFlow(const FlexibleWingSetup &setup, const FlapCon
   fc.density_kg_m3 = S.air_density_kg_m3;
   fc.viscosity_m2_s = S.air_viscosity_m2_s;
   fc.sponge_width_m = S.sponge_chords * c;
+  fc.sponge_time_s = S.sponge_time_s;
   fc.reference_speed_m_s = U;
   fc.far_field = [this](Real) { return wind_; };
   fc.cfl = S.cfl;
@@ -156,6 +159,11 @@ FlexibleWingFlow::FlexibleWingFlow(const FlexibleWingSetup &setup, const FlapCon
   // the whole smoothing band inside the chord's 4-cell mask, as in every recorded seed 001
   // result (tests/validation/recorded/flexible_wing.md); the solver's default is 0.5
   fc.mask_offset = 1;
+  // and the plain projection, as in every recorded seed 001 result (the solver's default is the
+  // pressure increment, which removes a first-order-in-dt slip at the boundary: docs/CFD.md
+  // "Time splitting at the body"); the time step here is fixed per cycle, so the slip is a
+  // fixed fraction of it
+  fc.incremental_pressure = false;
   flow_ = std::make_unique<cfd::FlowSolver<2>>(fc);
   if (sc.mask_thickness_m < flow_->min_solid_thickness() * (1 - 1e-12))
     bad("mask_thickness_cells", "must be at least 4 cells (the solid mask's minimum)");

@@ -112,6 +112,8 @@ struct FlexibleWingSetup {
   Real domain_height_chords = 12;
   Real hinge_height_fraction = 0.65; // hinge's initial height in the domain [-]
   Real sponge_chords = 1.5;
+  // the sponge's relaxation time eta_sp [s]; 0: the solver's default, 0.1 w / U
+  Real sponge_time_s = 0;
   Real mask_thickness_cells = 4; // drawn thickness of the chord (>= the solver's minimum)
   Real cfl = 0.6;                // target, with twice U as the speed bound
   int threads = 1;

@@ -319,6 +319,9 @@ void read_cfd(Reader &rd, RunConfig &cfg) {
     rd.fail(c + "/sponge_time_s", "must be a positive time [s]");
   else if (rd.has(c + "/sponge_time_s") && sp == 0)
     rd.fail(c + "/sponge_time_s", "has no sponge to act in (/cfd/sponge_width_m is 0)");
+  // the solver's default, the pressure increment; false: the plain projection of results
+  // before 2026-12-21 (docs/CFD.md "Time splitting at the body")
+  cc.flow.incremental_pressure = rd.bool_or(c + "/incremental_pressure", true);
   cc.flow.cfl = rd.num_or(c + "/cfl", 0.5);
   if (!(cc.flow.cfl > 0 && cc.flow.cfl <= 10))
     rd.fail(c + "/cfl", "must lie in (0, 10] (the scheme is stable to about 1)");

@@ -47,6 +47,7 @@ constexpr FieldPath kFieldPaths[] = {
     {"domain_height_chords", "grid/domain_height_chords"},
     {"hinge_height_fraction", "grid/hinge_height_fraction"},
     {"sponge_chords", "grid/sponge_chords"},
+    {"sponge_time_s", "grid/sponge_time_s"},
     {"mask_thickness_cells", "grid/mask_thickness_cells"},
     {"cfl", "grid/cfl"},
     {"threads", "grid/threads"},
@@ -131,11 +132,21 @@ Json wing_json(const CfdWingAnalysis &a, Real frequency_hz) {
             {"steps", a.steps}};
   if (has_derivatives(a)) {
     Json d = Json::object();
-    for (std::size_t i = 0; i < 9; ++i)
-      d[kLongitudinalDerivativeNames[i]] = {{"value", a.derivatives[i]},
-                                            {"unit", kLongitudinalDerivativeUnits[i]},
-                                            {"per_mass", a.derivatives_per_mass[i]},
-                                            {"per_mass_unit", kPerMassUnits[i]}};
+    for (std::size_t i = 0; i < 9; ++i) {
+      Json &e = d[kLongitudinalDerivativeNames[i]];
+      e = {{"value", a.derivatives[i]},
+           {"unit", kLongitudinalDerivativeUnits[i]},
+           {"per_mass", a.derivatives_per_mass[i]},
+           {"per_mass_unit", kPerMassUnits[i]}};
+      if (!a.derivative_samples.empty()) { // several starts: their mean, spread and values
+        e["standard_error"] = a.derivative_std_error[i];
+        e["per_mass_standard_error"] = a.derivative_std_error_per_mass[i];
+        Json samples = Json::array();
+        for (const auto &sample : a.derivative_samples)
+          samples.push_back(sample[i]);
+        e["samples"] = samples;
+      }
+    }
     w["derivatives"] = d;
     w["state"] = {"u_m_s", "w_m_s", "q_rad_s", "theta_rad"};
     w["A"] = matrix_json(a.A);
@@ -195,6 +206,9 @@ void wing_summary(Json &s, const std::string &w, const CfdWingAnalysis &a) {
       s[p + name + "_" + unit_key(kLongitudinalDerivativeUnits[i])] = a.derivatives[i];
       s[p + name + (i < 6 ? "_over_m_" : "_over_Iyy_") + kPerMassKeys[i]] =
           a.derivatives_per_mass[i];
+      if (!a.derivative_samples.empty())
+        s[p + name + (i < 6 ? "_over_m_" : "_over_Iyy_") + kPerMassKeys[i] + "_std_error"] =
+            a.derivative_std_error_per_mass[i];
     }
     for (std::size_t k = 0; k < a.modes.size(); ++k) {
       const std::string m = p + "mode" + std::to_string(k + 1) + "_";
@@ -440,7 +454,8 @@ RunResult run_flexible_wing(const RunConfig &cfg, const RunControl &control) {
        {{"velocity_m_s", o.velocity_fraction * sc.reference_velocity_m_s},
         {"rate_rad_s", o.rate_fraction * 2 * kPi * f},
         {"derivative_settle_cycles", o.derivative_settle_cycles},
-        {"derivative_average_cycles", o.derivative_average_cycles}}},
+        {"derivative_average_cycles", o.derivative_average_cycles},
+        {"derivative_starts", o.derivative_starts}}},
       {"wings", wings}};
   return finish_run(res, std::move(s), t0, control);
 }

@@ -162,6 +162,9 @@ void read_flexible_wing(Reader &rd, RunConfig &cfg) {
   if (!(S.hinge_height_fraction > 0.2 && S.hinge_height_fraction < 0.9))
     rd.fail(g + "/hinge_height_fraction", "must lie in (0.2, 0.9) (of the domain's height)");
   S.sponge_chords = number_in(rd, g + "/sponge_chords", S.sponge_chords, 0.5, 10, false, "chords");
+  // absent: the solver's default 0.1 w / U (every recorded seed 001 result)
+  if (rd.has(g + "/sponge_time_s"))
+    S.sponge_time_s = number_in(rd, g + "/sponge_time_s", 0, 0, 1, true, "s");
   S.mask_thickness_cells =
       number_in(rd, g + "/mask_thickness_cells", S.mask_thickness_cells, 4, 16, false, "cells");
   S.cfl = number_in(rd, g + "/cfl", S.cfl, 0, 1, true);
@@ -193,6 +196,7 @@ void read_flexible_wing(Reader &rd, RunConfig &cfg) {
       integer_in(rd, a + "/derivative_settle_cycles", o.derivative_settle_cycles, 0, 100);
   o.derivative_average_cycles =
       integer_in(rd, a + "/derivative_average_cycles", o.derivative_average_cycles, 1, 100);
+  o.derivative_starts = integer_in(rd, a + "/derivative_starts", o.derivative_starts, 1, 16);
   o.rigid_comparison = rd.bool_or(a + "/rigid_comparison", S.flexible && o.rigid_comparison);
   if (o.rigid_comparison && !S.flexible)
     rd.fail(a + "/rigid_comparison", "the rigid comparison flies the flexible wing's hover "

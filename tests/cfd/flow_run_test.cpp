@@ -109,8 +109,10 @@ TEST(FlowRun, EstimateFollowsTheTimeStepRule) {
   EXPECT_NEAR(e.cell_steps, e.steps * 512 * 256, 1);
   EXPECT_NEAR(e.seconds, e.cell_steps * kNsPerCellStep * 1e-9, 1e-9);
   EXPECT_EQ(e.bytes, FlowSolver<2>::estimate_bytes({512, 256}));
-  // ten padded fields (u, u0, w, chi per component; p_mean, chi_c) and the FFT buffers
+  // ten padded fields (u, u0, w, chi per component; p_mean, chi_c), the last pressure of the
+  // pressure increment (the default) and the FFT buffers
   EXPECT_GT(e.bytes, 512u * 256 * 12 * 8);
+  EXPECT_EQ(e.bytes, FlowSolver<2>::estimate_bytes({512, 256}, 1, false) + 512u * 256 * 8);
   c.threads = 2;
   const auto e2 = estimate_flow(c, 10.0, 1.5);
   EXPECT_NEAR(e2.seconds, e.seconds / (1 + kThreadGain), 1e-9);

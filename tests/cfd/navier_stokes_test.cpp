@@ -273,6 +273,44 @@ TEST(CfdPhysics, CylinderPenalizationAndControlVolumeForcesAgreeAtRe40) {
             0.02);
 }
 
+// The time splitting at the body: the plain projection leaves -dt grad p inside the mask after
+// every stage, a slip of first order in dt, so the steady Re = 40 drag depends on the time
+// step; the pressure increment (the default) removes it (docs/CFD.md "Time splitting at the
+// body"). Mean C_D over 20 < t < 25 at D/h = 10, at CFL 0.5 and 0.25.
+TEST(CfdPhysics, PressureIncrementMakesTheSteadyDragIndependentOfTheTimeStep) {
+  auto drag = [](bool incremental, Real cfl) {
+    FlowConfig<2> c = Cylinder{}.config(10, 40);
+    c.incremental_pressure = incremental;
+    c.cfl = cfl;
+    FlowSolver<2> s(c);
+    Shape2 circle;
+    circle.a = 0.5;
+    RigidBody2 body(circle, fixed_motion(Eigen::Vector2d::Zero()));
+    s.add_body(&body, false);
+    Real cd = 0;
+    int samples = 0;
+    while (s.time() < 25) {
+      EXPECT_EQ(s.step(s.suggest_dt()), StepStatus::kOk);
+      if (s.time() > 20) {
+        cd += 2 * s.loads(0).force[0];
+        ++samples;
+      }
+    }
+    return cd / samples;
+  };
+  const Real plain_a = drag(false, 0.5), plain_b = drag(false, 0.25);
+  const Real inc_a = drag(true, 0.5), inc_b = drag(true, 0.25);
+  std::printf("Re 40, D/h 10, C_D at CFL 0.5 / 0.25: plain %.5f / %.5f, increment %.5f / %.5f\n",
+              plain_a, plain_b, inc_a, inc_b);
+  // plain: halving dt moves C_D by about half its distance to the increment's value
+  EXPECT_GT(std::abs(plain_a - plain_b) / plain_b, 3e-3);
+  EXPECT_LT(std::abs(inc_a - inc_b) / inc_b, 3e-4);
+  // the increment is where the plain projection goes as dt shrinks: halving dt takes it
+  // about half way there (measured 0.57), and first-order Richardson extrapolation lands near
+  EXPECT_LT(std::abs(plain_b - inc_b), 0.7 * std::abs(plain_a - inc_b));
+  EXPECT_NEAR(inc_b, 2 * plain_b - plain_a, 0.5 * std::abs(plain_a - plain_b));
+}
+
 TEST(MovingBody, ForceOfAnAcceleratingCylinderInStillFluidIsItsAddedMass) {
   // a circle accelerated from rest in still fluid: F = -(m_a + m_f) a at first, where the
   // added mass m_a = rho pi R^2 and the displaced fluid mass rho pi R^2 (the fluid inside is

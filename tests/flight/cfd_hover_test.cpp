@@ -93,6 +93,54 @@ TEST(CfdHover, DerivativesBuildSeed001sSystemMatrix) {
   EXPECT_NEAR(sum, a.A.trace(), 1e-9 * a.A.cwiseAbs().maxCoeff());
 }
 
+// several starts: the six cases from the ends of successive hover cycles, their mean and the
+// standard error of that mean; the first start is the one-start analysis exactly, and what
+// follows (the free flight) starts from the same trimmed state
+TEST(CfdHover, DerivativeStartsGiveTheMeanAndItsStandardError) {
+  const FlexibleWingSetup s = tiny();
+  CfdHoverOptions o = quick();
+  o.rigid_comparison = false;
+  o.free_flight_cycles = 1;
+  const CfdHoverResult one = analyse_cfd_hover(s, FlapControls{}, o);
+  ASSERT_TRUE(one.ok) << one.failure;
+  EXPECT_TRUE(one.flexible.derivative_samples.empty());
+  for (Real e : one.flexible.derivative_std_error)
+    EXPECT_EQ(e, 0);
+  o.derivative_starts = 2;
+  std::vector<std::string> stages;
+  o.progress = [&](const std::string &stage, Real) { stages.push_back(stage); };
+  const CfdHoverResult r = analyse_cfd_hover(s, FlapControls{}, o);
+  ASSERT_TRUE(r.ok) << r.failure;
+  const auto &a = r.flexible;
+  const long long n = r.scales.steps_per_cycle;
+  // startup 1, 2 starts x 6 cases, 1 hover cycle between the starts, free flight 1
+  EXPECT_EQ(a.steps, 15 * n);
+  EXPECT_EQ(a.steps, cfd_hover_cycles(o) * n);
+  ASSERT_EQ(a.derivative_samples.size(), 2u);
+  for (std::size_t i = 0; i < 9; ++i) {
+    EXPECT_EQ(a.derivative_samples[0][i], one.flexible.derivatives[i]) << i;
+    const Real x0 = a.derivative_samples[0][i], x1 = a.derivative_samples[1][i];
+    // the mean, and s / sqrt(n) with s^2 = sum (x - mean)^2 / (n - 1): |x1 - x0| / 2 for two
+    EXPECT_NEAR(a.derivatives[i], (x0 + x1) / 2, 1e-12 * std::abs(x0 + x1)) << i;
+    EXPECT_NEAR(a.derivative_std_error[i], std::abs(x1 - x0) / 2, 1e-9 * std::abs(x1 - x0)) << i;
+    const Real scale = i < 6 ? s.mass_kg : s.Iyy_kg_m2;
+    EXPECT_DOUBLE_EQ(a.derivatives_per_mass[i], a.derivatives[i] / scale);
+    EXPECT_DOUBLE_EQ(a.derivative_std_error_per_mass[i], a.derivative_std_error[i] / scale);
+  }
+  // the hover wake changes from cycle to cycle, so the starts differ
+  EXPECT_NE(a.derivative_samples[1][0], a.derivative_samples[0][0]);
+  EXPECT_GT(a.derivative_std_error[0], 0);
+  // the system matrix is the mean's
+  EXPECT_DOUBLE_EQ(a.A(0, 0), a.derivatives[0] / s.mass_kg);
+  // the free flight starts from the trimmed state, not from the last start
+  ASSERT_EQ(a.free_flight.size(), 1u);
+  EXPECT_EQ(a.free_flight[0].body.u_m_s, one.flexible.free_flight[0].body.u_m_s);
+  EXPECT_EQ(a.free_flight[0].body.q_rad_s, one.flexible.free_flight[0].body.q_rad_s);
+  EXPECT_NE(
+      std::find(stages.begin(), stages.end(), "flexible wing: derivatives in q (start 2 of 2)"),
+      stages.end());
+}
+
 TEST(CfdHover, TrimMovesTheLiftTowardsTheWeight) {
   CfdHoverOptions o = quick();
   o.startup_cycles = 2;

@@ -57,6 +57,12 @@ TEST(FlexibleWingFlow, ScalesFollowSeed001) {
   EXPECT_EQ(sc.cells_x, 80);
   EXPECT_EQ(sc.cells_y, 64);
   EXPECT_GT(sc.steps_per_cycle, 100);
+  // the sponge: the solver's default 0.1 w / U unless the setup gives eta_sp
+  EXPECT_NEAR(w.flow().sponge_time(), 0.1 * s.sponge_chords * 0.8e-3 / sc.reference_velocity_m_s,
+              1e-15);
+  FlexibleWingSetup t = s;
+  t.sponge_time_s = 2.5e-4;
+  EXPECT_EQ(FlexibleWingFlow(t, c).flow().sponge_time(), 2.5e-4);
 }
 
 TEST(FlexibleWingFlow, YoungsModulusAndFrequencyRatioAgree) {
@@ -89,6 +95,9 @@ TEST(FlexibleWingFlow, BadInputNamesTheField) {
   s = tiny();
   s.mask_thickness_cells = 2;
   EXPECT_EQ(pointer_of(s, {}), "/flexible_wing/mask_thickness_cells");
+  s = tiny();
+  s.sponge_time_s = -1e-4;
+  EXPECT_EQ(pointer_of(s, {}), "/flexible_wing/sponge_time_s");
   s = tiny();
   s.flexible = false; // no schedule
   EXPECT_EQ(pointer_of(s, {}), "/flexible_wing/pitch_schedule_deg");

@@ -54,6 +54,10 @@ TEST(CfdRuns, PresetsLoadWithoutAnInsect) {
   plain.erase("preset");
   plain["cfd"].erase("sponge_time_s");
   EXPECT_EQ(load_config(plain, "").cfd.flow.sponge_time_s, 0);
+  // the pressure increment by default; the plain projection when asked for
+  EXPECT_TRUE(full.cfd.flow.incremental_pressure);
+  plain["cfd"]["incremental_pressure"] = false;
+  EXPECT_FALSE(load_config(plain, "").cfd.flow.incremental_pressure);
   EXPECT_EQ(full.cfd.flow.threads, 2);
   // the full case is well inside the server's default limits; its work goes by cell steps
   EXPECT_TRUE(cfd_limit_problems(full.cfd, kDefaultMaxCfdMemoryBytes, kMaxWork).empty());
@@ -270,6 +274,7 @@ TEST(CfdRuns, BadSpecsNameTheirPointers) {
   // a sponge time that is not positive, or one without a sponge
   EXPECT_TRUE(has_at(with("/cfd/sponge_time_s", 0), "/cfd/sponge_time_s"));
   EXPECT_TRUE(has_at(with("/cfd/sponge_time_s", -0.1), "/cfd/sponge_time_s"));
+  EXPECT_TRUE(has_at(with("/cfd/incremental_pressure", 1), "/cfd/incremental_pressure"));
   {
     Json s = resolve_spec(coarse());
     s["cfd"]["sponge_width_m"] = 0;

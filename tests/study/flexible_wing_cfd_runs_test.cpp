@@ -171,6 +171,9 @@ TEST(FlexibleWingCfdRuns, SchemaDefaultsAreTheEnginesDefaults) {
                                double(o.derivatives),
                                o.velocity_fraction,
                                o.rate_fraction,
+                               double(o.derivative_settle_cycles),
+                               double(o.derivative_average_cycles),
+                               double(o.derivative_starts),
                                double(o.rigid_comparison),
                                double(o.trim_rigid),
                                double(o.free_flight_cycles),
@@ -196,6 +199,13 @@ TEST(FlexibleWingCfdRuns, BadSpecsNameTheSpecsPointers) {
       has_at(with(w + "/coupling/max_subiterations", 0), w + "/coupling/max_subiterations"));
   EXPECT_TRUE(has_at(with(w + "/analysis/average_cycles", 0), w + "/analysis/average_cycles"));
   EXPECT_TRUE(has_at(with(w + "/morphology/r2_m", 0.01), w + "/morphology/r2_m"));
+  for (const double eta : {0.0, -1e-4, 2.0})
+    EXPECT_TRUE(has_at(with(w + "/grid/sponge_time_s", eta), w + "/grid/sponge_time_s")) << eta;
+  EXPECT_TRUE(with(w + "/grid/sponge_time_s", 2e-4).empty());
+  Json eta = resolve_spec(kTiny);
+  eta[Json::json_pointer(w + "/grid/sponge_time_s")] = 2e-4;
+  EXPECT_EQ(load_config(eta, "").flexible_wing.setup.sponge_time_s, 2e-4);
+  EXPECT_EQ(load_config(kTiny, "").flexible_wing.setup.sponge_time_s, 0);
   // a domain too narrow for the stroke (2 r2 Z / c = 4.1 chords, two 1-chord sponges, 3)
   const auto narrow = with(w + "/grid/domain_width_chords", 8);
   ASSERT_TRUE(has_at(narrow, w + "/grid/domain_width_chords")) << SimError::format(narrow);
@@ -233,6 +243,8 @@ TEST(FlexibleWingCfdRuns, FlowPointersMapToTheSpecsGroups) {
             "/flexible_wing/coupling/tolerance_chords");
   EXPECT_EQ(flexible_wing_spec_pointer("/flexible_wing/frequency_ratio"),
             "/flexible_wing/structure/frequency_ratio");
+  EXPECT_EQ(flexible_wing_spec_pointer("/flexible_wing/sponge_time_s"),
+            "/flexible_wing/grid/sponge_time_s");
   // the spec's own paths stay
   EXPECT_EQ(flexible_wing_spec_pointer("/flexible_wing/controls/amplitude_deg"),
             "/flexible_wing/controls/amplitude_deg");
@@ -409,6 +421,46 @@ TEST(FlexibleWingCfdRuns, TinyAnalysisHasEveryResultMember) {
   EXPECT_EQ(t.doc["tables"]["rigid_hover_cycle"]["rows"], rigid.rows());
   EXPECT_NE(t.doc["time_series"]["note"].get<std::string>().find("hover cycle"), std::string::npos);
   EXPECT_NE(t.doc["metadata"]["model"].get<std::string>().find("seed 001"), std::string::npos);
+}
+
+// derivative_starts: the spec reaches the analysis, and every derivative carries its standard
+// error and each start's value (the flexible wing alone, to stay quick)
+TEST(FlexibleWingCfdRuns, DerivativeStartsReportTheirSpread) {
+  const std::string a = "/flexible_wing/analysis";
+  for (const double bad : {0.0, 17.0, 2.5})
+    EXPECT_TRUE(has_at(with(a + "/derivative_starts", bad), a + "/derivative_starts")) << bad;
+  Json spec = resolve_spec(kTiny);
+  spec[Json::json_pointer(a + "/derivative_starts")] = 2;
+  spec[Json::json_pointer(a + "/rigid_comparison")] = false;
+  const RunConfig cfg = load_config(spec, "");
+  EXPECT_EQ(cfg.flexible_wing.options.derivative_starts, 2);
+  EXPECT_EQ(load_config(kTiny, "").flexible_wing.options.derivative_starts, 1);
+  const RunResult r = run_spec(cfg, RunControl{});
+  ASSERT_EQ(r.status, RunStatus::kSucceeded) << r.error;
+  const Json doc = result_document(cfg, r);
+  const Json &an = doc["analysis"];
+  EXPECT_EQ(an["perturbations"]["derivative_starts"], 2);
+  for (int i = 0; i < 9; ++i) {
+    const std::string name = kLongitudinalDerivativeNames[i];
+    SCOPED_TRACE(name);
+    const Json &d = an["wings"]["flexible"]["derivatives"][name];
+    ASSERT_TRUE(d.contains("samples") && d["samples"].size() == 2u) << d.dump();
+    const double x0 = d["samples"][0], x1 = d["samples"][1];
+    EXPECT_NEAR(d["value"].get<double>(), (x0 + x1) / 2, 1e-12 * std::abs(x0 + x1) + 1e-300);
+    EXPECT_NEAR(d["standard_error"].get<double>(), std::abs(x1 - x0) / 2,
+                1e-9 * std::abs(x1 - x0) + 1e-300);
+    const double scale = i < 6 ? 9.7e-7 : 5.1e-9;
+    EXPECT_NEAR(d["per_mass_standard_error"].get<double>(),
+                d["standard_error"].get<double>() / scale,
+                1e-9 * d["per_mass_standard_error"].get<double>() + 1e-300);
+  }
+  EXPECT_NEAR(
+      num(r.summary, "flexible_X_u_over_m_per_s_std_error"),
+      an["wings"]["flexible"]["derivatives"]["X_u"]["per_mass_standard_error"].get<double>(),
+      1e-12);
+  // one start: no spread reported
+  EXPECT_FALSE(
+      tiny().doc["analysis"]["wings"]["flexible"]["derivatives"]["X_u"].contains("standard_error"));
 }
 
 TEST(FlexibleWingCfdRuns, StopCancelsTheRun) {
