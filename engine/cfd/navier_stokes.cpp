@@ -711,12 +711,13 @@ template <int dim> void FlowSolver<dim>::save(Checkpoint &cp) const {
 }
 
 template <int dim> void FlowSolver<dim>::restore(const Checkpoint &cp) {
-  u_ = cp.u;
-  chi_ = cp.chi;
-  p_mean_ = cp.p_mean;
+  // before anything is changed: a refused checkpoint leaves the solver as it was
   if (cp.p_last.size() != p_last_.size())
     throw std::invalid_argument("FlowSolver::restore: a checkpoint of the other projection "
                                 "(incremental_pressure differs)");
+  u_ = cp.u;
+  chi_ = cp.chi;
+  p_mean_ = cp.p_mean;
   p_last_ = cp.p_last;
   chi_c_ = cp.chi_c;
   pen_ = cp.pen;

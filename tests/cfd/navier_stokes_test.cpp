@@ -14,6 +14,8 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -309,6 +311,41 @@ TEST(CfdPhysics, PressureIncrementMakesTheSteadyDragIndependentOfTheTimeStep) {
   // about half way there (measured 0.57), and first-order Richardson extrapolation lands near
   EXPECT_LT(std::abs(plain_b - inc_b), 0.7 * std::abs(plain_a - inc_b));
   EXPECT_NEAR(inc_b, 2 * plain_b - plain_a, 0.5 * std::abs(plain_a - plain_b));
+}
+
+// a checkpoint holds the pressure increment's last pressure: restoring it repeats the steps
+// bit for bit, and a checkpoint of the other projection is refused with the solver unchanged
+TEST(CfdPhysics, CheckpointRepeatsTheStepsWithThePressureIncrement) {
+  FlowConfig<2> c = Cylinder{}.config(8, 100);
+  ASSERT_TRUE(c.incremental_pressure); // the default
+  FlowSolver<2> s(c);
+  Shape2 circle;
+  circle.a = 0.5;
+  RigidBody2 body(circle, fixed_motion(Eigen::Vector2d::Zero()));
+  s.add_body(&body, false);
+  const Real dt = s.suggest_dt();
+  for (int k = 0; k < 5; ++k)
+    ASSERT_EQ(s.step(dt), StepStatus::kOk);
+  FlowSolver<2>::Checkpoint cp;
+  s.save(cp);
+  auto run = [&] {
+    for (int k = 0; k < 5; ++k)
+      EXPECT_EQ(s.step(dt), StepStatus::kOk);
+    return std::make_pair(s.velocity(0), s.loads(0).force[0]);
+  };
+  const auto first = run();
+  s.restore(cp);
+  const auto again = run();
+  EXPECT_EQ(first.first, again.first);
+  EXPECT_EQ(first.second, again.second);
+  // the plain projection's checkpoint has no last pressure
+  FlowConfig<2> plain_config = c;
+  plain_config.incremental_pressure = false;
+  FlowSolver<2> plain(plain_config);
+  FlowSolver<2>::Checkpoint other;
+  plain.save(other);
+  EXPECT_THROW(s.restore(other), std::invalid_argument);
+  EXPECT_EQ(s.velocity(0), again.first);
 }
 
 TEST(MovingBody, ForceOfAnAcceleratingCylinderInStillFluidIsItsAddedMass) {
