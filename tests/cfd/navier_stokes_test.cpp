@@ -215,6 +215,13 @@ TEST(Periodic, ConservesMomentumAndInviscidEnergyToRoundOff) {
   EXPECT_NEAR(s.diagnostics().kinetic_energy_J / e0, 1.0, 1e-4);
 }
 
+// a fixed circle of diameter 1 at the origin (the cylinder cases' body)
+RigidBody2 fixed_cylinder() {
+  Shape2 circle;
+  circle.a = 0.5;
+  return RigidBody2(circle, fixed_motion(Eigen::Vector2d::Zero()));
+}
+
 // a cylinder of diameter 1 in a free stream 1 at Re = 40 (steady wake), D/h = 10
 struct Cylinder {
   FlowConfig<2> config(int ppd, Real re) {
@@ -232,9 +239,7 @@ struct Cylinder {
 
 TEST(CfdPhysics, CylinderPenalizationAndControlVolumeForcesAgreeAtRe40) {
   FlowSolver<2> s(Cylinder{}.config(10, 40));
-  Shape2 circle;
-  circle.a = 0.5;
-  RigidBody2 body(circle, fixed_motion(Eigen::Vector2d::Zero()));
+  RigidBody2 body = fixed_cylinder();
   s.add_body(&body, false);
   Real cd = 0, cd_cv = 0, cl = 0, cd_p = 0;
   int samples = 0;
@@ -285,9 +290,7 @@ TEST(CfdPhysics, PressureIncrementMakesTheSteadyDragIndependentOfTheTimeStep) {
     c.incremental_pressure = incremental;
     c.cfl = cfl;
     FlowSolver<2> s(c);
-    Shape2 circle;
-    circle.a = 0.5;
-    RigidBody2 body(circle, fixed_motion(Eigen::Vector2d::Zero()));
+    RigidBody2 body = fixed_cylinder();
     s.add_body(&body, false);
     Real cd = 0;
     int samples = 0;
@@ -319,9 +322,7 @@ TEST(CfdPhysics, CheckpointRepeatsTheStepsWithThePressureIncrement) {
   FlowConfig<2> c = Cylinder{}.config(8, 100);
   ASSERT_TRUE(c.incremental_pressure); // the default
   FlowSolver<2> s(c);
-  Shape2 circle;
-  circle.a = 0.5;
-  RigidBody2 body(circle, fixed_motion(Eigen::Vector2d::Zero()));
+  RigidBody2 body = fixed_cylinder();
   s.add_body(&body, false);
   const Real dt = s.suggest_dt();
   for (int k = 0; k < 5; ++k)
@@ -511,9 +512,7 @@ TEST(Density, ForcesAndTheirPressurePartScaleWithRho) {
     c.sponge_width_m = 1;
     c.reference_speed_m_s = 1;
     wb::cfd::FlowSolver<2> s(c);
-    wb::cfd::Shape2 circle;
-    circle.a = 0.5;
-    wb::cfd::RigidBody2 body(circle, wb::cfd::fixed_motion(Eigen::Vector2d::Zero()));
+    wb::cfd::RigidBody2 body = fixed_cylinder();
     s.add_body(&body, false);
     for (int n = 0; n < 30; ++n) {
       ASSERT_EQ(s.step(0.02), wb::cfd::StepStatus::kOk);
