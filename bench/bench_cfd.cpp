@@ -33,11 +33,13 @@ FlowConfig<2> cylinder_box(int n, int threads) {
 }
 
 // arguments: cells per side, threads, pressure increment (1, the default) or plain projection
+// (0), velocity sponge (0, the default) or vorticity sponge (1)
 void BM_CfdStep(benchmark::State &state) {
   const int n = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
   const bool incremental = state.range(2) != 0;
   FlowConfig<2> config = cylinder_box(n, threads);
   config.incremental_pressure = incremental;
+  config.vorticity_sponge = state.range(3) != 0;
   FlowSolver<2> s(config);
   Shape2 circle;
   circle.a = 0.5;
@@ -54,17 +56,23 @@ void BM_CfdStep(benchmark::State &state) {
   state.counters["ns_per_cell_step"] =
       benchmark::Counter(cells * static_cast<double>(state.iterations()) * 1e-9,
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["bytes_per_cell"] =
-      static_cast<double>(FlowSolver<2>::estimate_bytes({n, n}, threads, incremental)) / cells;
+  state.counters["bytes_per_cell"] = static_cast<double>(FlowSolver<2>::estimate_bytes(
+                                         {n, n}, threads, incremental, config.vorticity_sponge)) /
+                                     cells;
   state.counters["threads"] = threads;
 }
 BENCHMARK(BM_CfdStep)
-    ->ArgsProduct({{256, 512, 1024}, {1, 2}, {1}})
+    ->ArgsProduct({{256, 512, 1024}, {1, 2}, {1}, {0}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-// the plain projection beside it: what the pressure increment's extra sweep costs
+// the plain projection beside it: what the pressure increment's extra sweep costs; and the
+// vorticity sponge: what its Poisson solve per step costs
 BENCHMARK(BM_CfdStep)
-    ->ArgsProduct({{512, 1024}, {1}, {0}})
+    ->ArgsProduct({{512, 1024}, {1}, {0}, {0}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_CfdStep)
+    ->ArgsProduct({{512, 1024}, {1, 2}, {1}, {1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

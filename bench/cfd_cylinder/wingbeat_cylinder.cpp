@@ -8,19 +8,25 @@
 //                        [--sponge-time ETA_SP] [--cfl C] [--threads T] [--end T] [--kick-omega W]
 //                        [--re 100]
 //                        [--mask-width 1] [--mask-offset 0.5] [--incremental-pressure 1|0]
+//                        [--vorticity-sponge 0|1]
 //                        [--kick-from 0] [--kick-time 2]
 //                        [--kick-ramp 1] [--profile U.csv] [--profile-window 30]
 // --sponge-time sets the sponge's relaxation time eta_sp [s] (0: the solver's default 0.1 w / U);
+// --vorticity-sponge 1 (the default here) makes the sponge damp the vorticity instead of
+// relaxing the velocity (FlowConfig::vorticity_sponge, docs/CFD.md "Vorticity sponge"); 0 is
+// the velocity sponge of the records before 2026-12-22;
 // --profile writes the time-mean u over the last --profile-window time units along x, on the
 // centre line and averaged across the rows outside the lateral sponge (x,u_centreline,
 // u_mean_outside_sponge): how much of the wake comes back through the periodic inflow. It samples
 // every 10th step (a per-step mean, not a per-time one) and its cost counts in wall_s.
 // D = 1 m, U = 1 m/s, nu = 1 / Re m^2/s; lengths in D, times in D/U. The default box puts the
 // sponge's inner edges 30 D upstream, 18 D downstream and 14 D to the sides, with eta_sp 0.05
-// s: with 10 D upstream and the solver's default eta_sp (0.2 s here; --x0 -12 --sponge-time 0.2,
-// the defaults before) the wake's remnant comes back through the periodic inflow, and St,
-// C_D and C_L' move by 3.4, 4.9 and 27 % over eta_sp 0.4-0.025
-// (tests/validation/recorded/cfd_cylinder.md "The far field").
+// s, and the vorticity sponge. With the velocity sponge and the plain projection, 10 D upstream
+// and the solver's default eta_sp (0.2 s here; --vorticity-sponge 0 --incremental-pressure 0
+// --x0 -12 --sponge-time 0.2, the defaults before)
+// the wake's remnant comes back through the periodic inflow, and St, C_D and C_L' move by 3.4,
+// 4.9 and 27 % over eta_sp 0.4-0.025 (tests/validation/recorded/cfd_cylinder.md "The far
+// field").
 #include "cfd/navier_stokes.hpp"
 
 #include <chrono>
@@ -40,6 +46,7 @@ int main(int argc, char **argv) {
                  "[--sponge 2] [--sponge-time 0.05] [--cfl 0.5] [--threads 1] [--end 80] "
                  "[--kick-omega 1] [--re 100] "
                  "[--mask-width 1] [--mask-offset 0.5] [--incremental-pressure 1] "
+                 "[--vorticity-sponge 1] "
                  "[--profile U.csv] [--profile-window 30]\n",
                  argv[0]);
     return 2;
@@ -50,6 +57,10 @@ int main(int argc, char **argv) {
   double profile_window = 30; // the last time units it averages over
   double mask_width = 1, mask_offset = 0.5, kick_from = 0, kick_time = 2, kick_ramp = 1;
   bool incremental = FlowConfig<2>{}.incremental_pressure; // the solver's default
+  // the vorticity sponge by default (not the solver's default): its answer does not wander
+  // with eta_sp and the box as the velocity sponge's does (cfd_cylinder.md "The vorticity
+  // sponge")
+  bool vorticity_sponge = true;
   int threads = 1;
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
@@ -92,6 +103,8 @@ int main(int argc, char **argv) {
       mask_offset = v;
     else if (k == "--incremental-pressure")
       incremental = v != 0;
+    else if (k == "--vorticity-sponge")
+      vorticity_sponge = v != 0;
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -109,6 +122,7 @@ int main(int argc, char **argv) {
   c.far_field = [](Real) { return VecD<2>(1, 0); };
   c.sponge_width_m = sponge;
   c.sponge_time_s = sponge_time;
+  c.vorticity_sponge = vorticity_sponge;
   c.reference_speed_m_s = 1;
   c.cfl = cfl;
   c.threads = threads;

@@ -6,7 +6,7 @@
 //                    [--derivative-settle N] [--derivative-average N] [--du F] [--dq F]
 //                    [--alt-iyy I] [--no-trim] [--trim-iterations N] [--free-flight N] [--no-rigid]
 //                    [--threads N] [--width C] [--height C] [--hinge-height F] [--sponge C]
-//                    [--sponge-time S] [--starts N] out.md
+//                    [--sponge-time S] [--vorticity-sponge 0|1] [--starts N] out.md
 //
 // --starts N repeats the derivative cases from N successive hover cycles (mean and standard
 // error of the mean; CfdHoverOptions::derivative_starts).
@@ -166,6 +166,8 @@ int main(int argc, char **argv) {
       s.sponge_chords = std::atof(next());
     else if (!std::strcmp(argv[i], "--sponge-time"))
       s.sponge_time_s = std::atof(next());
+    else if (!std::strcmp(argv[i], "--vorticity-sponge"))
+      s.vorticity_sponge = std::atoi(next()) != 0;
     else if (argv[i][0] == '-') {
       std::fprintf(stderr, "unknown option %s\n", argv[i]);
       return 2;
@@ -212,10 +214,10 @@ int main(int argc, char **argv) {
   if (s.sponge_time_s > 0)
     std::snprintf(eta, sizeof eta, "%.3g s", s.sponge_time_s);
   std::fprintf(f,
-               "\nBox %.4g x %.4g chords, hinge at %.3g of the height, sponge %.3g chords with "
-               "eta_sp %s\n",
+               "\nBox %.4g x %.4g chords, hinge at %.3g of the height, %s sponge %.3g chords "
+               "with eta_sp %s\n",
                s.domain_width_chords, s.domain_height_chords, s.hinge_height_fraction,
-               s.sponge_chords, eta);
+               s.vorticity_sponge ? "vorticity" : "velocity", s.sponge_chords, eta);
   if (r.flexible.done)
     wing_rows(f, "Flexible", r.flexible, s, alt_Iyy);
   if (r.rigid.done)

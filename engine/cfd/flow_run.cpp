@@ -9,7 +9,8 @@ namespace wb::cfd {
 template <int dim>
 FlowEstimate estimate_flow(const FlowConfig<dim> &c, Real duration_s, Real max_speed_m_s) {
   FlowEstimate e;
-  e.bytes = FlowSolver<dim>::estimate_bytes(c.cells, c.threads, c.incremental_pressure);
+  e.bytes = FlowSolver<dim>::estimate_bytes(c.cells, c.threads, c.incremental_pressure,
+                                            c.vorticity_sponge && c.sponge_width_m > 0);
   Real dt = c.dt_max_s;
   const Real speed = std::max(max_speed_m_s, c.reference_speed_m_s);
   if (speed > 0)

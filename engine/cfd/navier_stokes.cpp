@@ -54,6 +54,16 @@ template <class Body> void for_rows(int threads, Idx rows, const Body &body) {
     body(r);
 }
 
+// 2D: the velocity (dpsi/dy, -dpsi/dx) of a streamfunction psi (n0 x n1 values at the cell
+// corners, rows of n0, periodic) at face (i, j) of component a: a u face lies between corners
+// (i, j - 1) and (i, j), a v face between (i - 1, j) and (i, j) [psi's unit / m]
+inline Real streamfunction_velocity(const Real *psi, Idx n0, Idx n1, Real inv_h, int a, Idx i,
+                                    Idx j) {
+  const Idx ii = (i + n0) % n0, jj = (j + n1) % n1;
+  return a == 0 ? (psi[jj * n0 + ii] - psi[((jj + n1 - 1) % n1) * n0 + ii]) * inv_h
+                : -(psi[jj * n0 + ii] - psi[jj * n0 + (ii + n0 - 1) % n0]) * inv_h;
+}
+
 // interior index tuple of padded linear index p
 template <int dim> IndexD<dim> cell_index(const Grid<dim> &g, Idx p) {
   IndexD<dim> i{};
@@ -143,6 +153,11 @@ FlowSolver<dim>::FlowSolver(FlowConfig<dim> config)
   if (cfg_.penalty_time_s <= 0 && cfg_.reference_speed_m_s > 0)
     eta_ = std::min(eta_, 0.01 * h / cfg_.reference_speed_m_s);
   eps_ = cfg_.mask_half_width_cells * h;
+  if (cfg_.vorticity_sponge && dim != 2)
+    throw std::invalid_argument("FlowConfig::vorticity_sponge: 2D only so far (3D needs the "
+                                "vector streamfunction of the vorticity's three components)");
+  if (cfg_.vorticity_sponge && cfg_.sponge_width_m > 0)
+    cv_psi_.assign(static_cast<std::size_t>(grid_.cells()), 0.0);
   Real speed = cfg_.reference_speed_m_s;
   if (cfg_.far_field)
     speed = std::max(speed, cfg_.far_field(0).norm());
@@ -336,7 +351,7 @@ template <int dim> void FlowSolver<dim>::penalize(Real dt, Real t, Real weight) 
             grid_.face(cell_index(grid_, e.index), a), fv);
     }
   }
-  if (cfg_.sponge_width_m <= 0)
+  if (cfg_.sponge_width_m <= 0 || cfg_.vorticity_sponge) // damp_vorticity does that sponge
     return;
   const Real ls = dt / eta_sponge_;
   const VecD<dim> U = cfg_.far_field ? cfg_.far_field(t) : VecD<dim>::Zero();
@@ -494,6 +509,89 @@ template <int dim> void FlowSolver<dim>::apply_last_pressure(Real dt) {
   });
 }
 
+template <int dim> void FlowSolver<dim>::damp_vorticity(Real dt, Real t) {
+  if constexpr (dim == 2) {
+    // seed of the method: Engels et al. 2016 (FLUSI). The removed vorticity
+    // q = (1 - exp(-chi_sp dt / eta_sp)) omega at the cell corners has the streamfunction
+    // lap(psi) = -q (periodic, the same MAC Laplacian the projection inverts, so the FFT
+    // solver serves at corners too), and u -= (dpsi/dy, -dpsi/dx) takes exactly q out of the
+    // discrete curl while keeping div u = 0. The mean of q, which no periodic streamfunction
+    // carries, stays; chi_sp = max(ramp_x, ramp_y) at the corner, as at the faces.
+    for (auto &f : u_)
+      grid_.fill_ghosts(f.data());
+    const Idx n0 = grid_.n(0), n1 = grid_.n(1), s1 = grid_.stride(1);
+    const Real inv_h = 1 / grid_.h(), rate = dt / eta_sponge_;
+    const Real *px = sponge_[0][0].data(); // x ramp at u faces: x = (i + 1) h, the corners'
+    const Real *py = sponge_[1][1].data(); // y ramp at v faces: y = (j + 1) h
+    Real *q = poisson_->rhs();
+    const Real *u = u_[0].data(), *v = u_[1].data();
+    for_rows(cfg_.threads, n1, [&](Idx j) {
+      const Idx p0 = grid_.row_start(j);
+      Real *__restrict out = q + j * n0;
+      for (Idx i = 0; i < n0; ++i) {
+        const Real chi = std::max(px[i], py[j]);
+        const Idx p = p0 + i;
+        const Real omega = ((v[p + 1] - v[p]) - (u[p + s1] - u[p])) * inv_h; // [1/s]
+        // lap(psi) = -q
+        out[i] = chi > 0 ? -(1 - std::exp(-rate * chi)) * omega : 0.0;
+      }
+    });
+    poisson_->solve();
+    const Real *psi = poisson_->rhs(); // [m^2/s], rows of n0 with the periodic wrap
+    Real *uo = u_[0].data(), *vo = u_[1].data();
+    Real *cv = cv_psi_.data();
+    for_rows(cfg_.threads, n1, [&](Idx j) { // u -= streamfunction_velocity, row by row
+      const Idx p0 = grid_.row_start(j);
+      const Real *__restrict pr = psi + j * n0;
+      Real *__restrict cvr = cv + j * n0;
+      for (Idx i = 0; i < n0; ++i) // for control_volume_force
+        cvr[i] += pr[i];
+      const Real *__restrict pd = psi + (j > 0 ? j - 1 : n1 - 1) * n0; // the row below
+      for (Idx i = 0; i < n0; ++i) // u face (i, j) lies between corners (i, j - 1) and (i, j)
+        uo[p0 + i] -= (pr[i] - pd[i]) * inv_h;
+      vo[p0] += (pr[0] - pr[n0 - 1]) * inv_h; // v face (i, j): corners (i - 1, j) and (i, j)
+      for (Idx i = 1; i < n0; ++i)
+        vo[p0 + i] += (pr[i] - pr[i - 1]) * inv_h;
+    });
+    // the fluid inside the masks moved with the rest, by no force of the body's: its momentum
+    // at the last step's end moves too (as in add_uniform_velocity), or the bodies would book
+    // the change as a load
+    const Real rho_dv = cfg_.density_kg_m3 * grid_.cell_volume();
+    for (int a = 0; a < dim; ++a)
+      for (const auto &e : pen_[static_cast<std::size_t>(a)]) {
+        const IndexD<dim> c = cell_index(grid_, e.index);
+        const Real d = -streamfunction_velocity(psi, n0, n1, inv_h, a, c[0], c[1]);
+        const std::size_t b = static_cast<std::size_t>(e.body);
+        VecD<dim> mv = VecD<dim>::Zero();
+        mv[a] = rho_dv * e.chi * d;
+        const VecD<dim> x = grid_.face(c, a);
+        carry_prev_[b].force += mv;
+        carry_prev_[b].moment += cross3<dim>(x - bodies_[b]->reference_point(), mv);
+        if (sampling_[b])
+          bodies_[b]->shift_inside_momentum(x, mv);
+      }
+    // the mean flow, which the vorticity does not set: a uniform shift to U_inf(t), booked on
+    // no body (add_uniform_velocity moves the masks' inside momentum with it)
+    VecD<dim> mean = VecD<dim>::Zero();
+    for (int a = 0; a < dim; ++a) {
+      const Real *ua = u_[static_cast<std::size_t>(a)].data();
+      Real sum = 0;
+      for (Idx r = 0; r < grid_.rows(); ++r) {
+        const Idx p0 = grid_.row_start(r);
+        for (Idx i = 0; i < n0; ++i)
+          sum += ua[p0 + i];
+      }
+      mean[a] = sum / static_cast<Real>(grid_.cells());
+    }
+    const VecD<dim> U = cfg_.far_field ? cfg_.far_field(t) : VecD<dim>::Zero();
+    add_uniform_velocity(U - mean);
+    cv_shift_ += U - mean;
+  } else {
+    (void)dt;
+    (void)t;
+  }
+}
+
 template <int dim> void FlowSolver<dim>::measure(Real dt) {
   const Idx n0 = grid_.n(0), rows = grid_.rows();
   Real vmax = 0, ke = 0, divmax = 0;
@@ -577,6 +675,8 @@ template <int dim> StepStatus FlowSolver<dim>::step(Real dt) {
   // and the saved mask (the last stage built it at t + dt / 2)
   if (any_moving)
     build_masks(time_, false);
+  if (cfg_.vorticity_sponge && cfg_.sponge_width_m > 0)
+    damp_vorticity(dt, time_);
   for (auto &f : u_)
     grid_.fill_ghosts(f.data());
   grid_.fill_ghosts(p_mean_.data());
@@ -707,6 +807,8 @@ template <int dim> void FlowSolver<dim>::save(Checkpoint &cp) const {
   cp.body_speed = body_speed_;
   cp.diag = diag_;
   cp.cv_momentum = cv_momentum_;
+  cp.cv_shift = cv_shift_;
+  cp.cv_psi = cv_psi_;
   cp.cv_time = cv_time_;
 }
 
@@ -715,6 +817,9 @@ template <int dim> void FlowSolver<dim>::restore(const Checkpoint &cp) {
   if (cp.p_last.size() != p_last_.size())
     throw std::invalid_argument("FlowSolver::restore: a checkpoint of the other projection "
                                 "(incremental_pressure differs)");
+  if (cp.cv_psi.size() != cv_psi_.size())
+    throw std::invalid_argument("FlowSolver::restore: a checkpoint of the other sponge "
+                                "(vorticity_sponge differs)");
   u_ = cp.u;
   chi_ = cp.chi;
   p_mean_ = cp.p_mean;
@@ -730,6 +835,8 @@ template <int dim> void FlowSolver<dim>::restore(const Checkpoint &cp) {
   body_speed_ = cp.body_speed;
   diag_ = cp.diag;
   cv_momentum_ = cp.cv_momentum;
+  cv_shift_ = cp.cv_shift;
+  cv_psi_ = cp.cv_psi;
   cv_time_ = cp.cv_time;
 }
 
@@ -789,6 +896,7 @@ VecD<dim> FlowSolver<dim>::control_volume_force(const VecD<dim> &lo_x, const Vec
   // momentum in the box: faces of component a from the lower plane (face index lo - 1) to the
   // upper one (hi - 1), trapezoidal weights 1/2 on the two planes
   VecD<dim> momentum = VecD<dim>::Zero();
+  VecD<dim> volume = VecD<dim>::Zero(); // the same weights' sum per component [m^3/m in 2D]
   for (int a = 0; a < dim; ++a) {
     IndexD<dim> a_lo = lo, a_hi = hi;
     for (int d = 0; d < dim; ++d)
@@ -802,6 +910,7 @@ VecD<dim> FlowSolver<dim>::control_volume_force(const VecD<dim> &lo_x, const Vec
               ? 0.5
               : 1.0;
       momentum[a] += wgt * rho * ua[static_cast<std::size_t>(grid_.index(i))] * dv;
+      volume[a] += wgt * dv;
     });
   }
   // fluxes through the planes normal to b at lo_b (n = -1) and hi_b (n = +1)
@@ -850,34 +959,82 @@ VecD<dim> FlowSolver<dim>::control_volume_force(const VecD<dim> &lo_x, const Vec
   }
   VecD<dim> force = -flux;
   // the fluid inside moving bodies is part of the box but not of the flow around them
-  VecD<dim> inside = VecD<dim>::Zero();
-  for (std::size_t b = 0; b < bodies_.size(); ++b) { // the fluid inside the masks in the box
+  // the bodies the box encloses (by their reference points)
+  const auto encloses = [&](std::size_t b) {
     const VecD<dim> ref = bodies_[b]->reference_point();
     bool in = true;
     for (int d = 0; d < dim; ++d)
       in = in && ref[d] > lo_x[d] && ref[d] < hi_x[d];
-    if (in)
-      inside += carry_[b].force;
+    return in;
+  };
+  VecD<dim> inside = VecD<dim>::Zero(), inside_volume = VecD<dim>::Zero();
+  for (std::size_t b = 0; b < bodies_.size(); ++b) { // the fluid inside the masks in the box
+    if (!encloses(b))
+      continue;
+    inside += carry_[b].force;
+    for (int a = 0; a < dim; ++a)
+      for (const auto &e : pen_[static_cast<std::size_t>(a)])
+        if (static_cast<std::size_t>(e.body) == b)
+          inside_volume[a] += e.chi * dv;
+  }
+  // the vorticity sponge moved the box's fluid without any flux through its surface: its
+  // shifts of the mean flow (a uniform body force of the periodic box) and the velocity of
+  // the vorticity it took out (curl psi, with psi summed since the last call), on the box's
+  // faces with the momentum's weights, less the part inside the masks
+  VecD<dim> shifted = VecD<dim>::Zero();
+  for (int a = 0; a < dim; ++a)
+    shifted[a] = rho * cv_shift_[a] * (volume[a] - inside_volume[a]);
+  if constexpr (dim == 2) {
+    if (!cv_psi_.empty()) {
+      const Idx n0 = grid_.n(0), n1 = grid_.n(1);
+      // the sponge's velocity change at face (i, j) of component a [m/s]
+      const auto du = [&](int a, Idx i, Idx j) {
+        return -streamfunction_velocity(cv_psi_.data(), n0, n1, 1 / h, a, i, j);
+      };
+      for (int a = 0; a < dim; ++a) {
+        IndexD<dim> a_lo = lo, a_hi = hi;
+        for (int d = 0; d < dim; ++d)
+          a_hi[static_cast<std::size_t>(d)] -= 1;
+        a_lo[static_cast<std::size_t>(a)] = lo[static_cast<std::size_t>(a)] - 1;
+        for_each_index<dim>(a_lo, a_hi, [&](const IndexD<dim> &i) {
+          const int ia = i[static_cast<std::size_t>(a)];
+          const Real wgt =
+              (ia == a_lo[static_cast<std::size_t>(a)] || ia == a_hi[static_cast<std::size_t>(a)])
+                  ? 0.5
+                  : 1.0;
+          shifted[a] += wgt * rho * du(a, i[0], i[1]) * dv;
+        });
+        for (const auto &e : pen_[static_cast<std::size_t>(a)]) {
+          if (!encloses(static_cast<std::size_t>(e.body)))
+            continue;
+          const IndexD<dim> c = cell_index(grid_, e.index);
+          shifted[a] -= rho * e.chi * du(a, c[0], c[1]) * dv;
+        }
+      }
+      std::fill(cv_psi_.begin(), cv_psi_.end(), 0.0);
+    }
   }
   if (cv_time_ >= 0 && time_ > cv_time_)
-    force -= ((momentum - inside) - cv_momentum_) / (time_ - cv_time_);
+    force -= ((momentum - inside) - cv_momentum_ - shifted) / (time_ - cv_time_);
   cv_momentum_ = momentum - inside;
   cv_time_ = time_;
+  cv_shift_.setZero();
   return force;
 }
 
 template <int dim>
 std::size_t FlowSolver<dim>::estimate_bytes(const IndexD<dim> &cells, int threads,
-                                            bool incremental_pressure) {
+                                            bool incremental_pressure, bool vorticity_sponge) {
   std::size_t padded = 1, interior = 1;
   for (int d = 0; d < dim; ++d) {
     padded *= static_cast<std::size_t>(cells[static_cast<std::size_t>(d)] + 2);
     interior *= static_cast<std::size_t>(cells[static_cast<std::size_t>(d)]);
   }
-  // u, u0, w, chi per component; p_mean, chi_c; the last pressure (incremental); the Poisson
-  // solver's buffers and scratch
+  // u, u0, w, chi per component; p_mean, chi_c; the last pressure (incremental); the vorticity
+  // sponge's summed streamfunction; the Poisson solver's buffers and scratch
   const std::size_t fields = 4 * dim + 2;
   return fields * padded * sizeof(Real) + (incremental_pressure ? interior * sizeof(Real) : 0) +
+         (vorticity_sponge ? interior * sizeof(Real) : 0) +
          PoissonFft<dim>::estimate_bytes(cells, threads);
 }
 

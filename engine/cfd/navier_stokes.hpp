@@ -11,13 +11,15 @@
 // chi in [0, 1] is the bodies' mask, smoothed over +-eps about the surface (d = signed
 // distance): chi = 1/2 (1 - sin(pi d / (2 eps))) for |d| < eps; u_s the solid velocity; eta
 // [s] the permeability time; chi_sp the sponge layer along every domain edge, where the flow
-// relaxes to the far-field velocity U_inf(t) over eta_sp [s].
+// relaxes to the far-field velocity U_inf(t) over eta_sp [s]. With vorticity_sponge (2D) the
+// sponge term is instead -chi_sp/eta_sp omega in the vorticity equation, applied once per step
+// after the stages, and the domain-mean velocity is held at U_inf(t).
 //
 // Space: staggered (MAC) second-order central differences; advection in divergence form,
 // which conserves momentum exactly and kinetic energy for divergence-free u.
 // Time: three-stage SSP Runge-Kutta (Shu & Osher 1988, J. Comput. Phys. 77:439); in each
-// Euler sub-step the penalization and sponge terms are integrated implicitly (no time step
-// limit from eta), then the velocity is projected (exact discrete projection with the FFT
+// Euler sub-step the penalization and the velocity sponge are integrated implicitly (no time
+// step limit from eta), then the velocity is projected (exact discrete projection with the FFT
 // Poisson solver, cfd/poisson_fft.hpp). Time step: CFL on the advective speed and the
 // explicit viscous limit (suggest_dt()).
 //
@@ -54,6 +56,15 @@ template <int dim> struct FlowConfig {
   // relaxation time eta_sp there [s]; 0: 0.1 w / U with U the larger of the reference and the
   // far-field speed, or 0.01 w^2 / nu when both are zero
   Real sponge_time_s = 0;
+  // what the sponge relaxes. false (velocity): u towards U_inf, implicitly in every stage,
+  // then projected. true (vorticity, 2D only; Engels et al. 2016, FLUSI): once per step
+  // the vorticity decays as omega <- omega exp(-chi_sp dt / eta_sp), by subtracting the
+  // velocity of the removed vorticity (a streamfunction from one more Poisson solve), and the
+  // domain-mean velocity is set to U_inf. It leaves irrotational flow alone: a body's own
+  // potential far field, which a velocity sponge holds at U_inf. A time-varying U_inf(t)
+  // then accelerates the flow by a uniform shift, not by a pressure gradient, so bodies feel
+  // no rho V dU/dt from it (docs/CFD.md "Vorticity sponge")
+  bool vorticity_sponge = false;
   // penalization permeability time eta [s]; 0: min(0.01 h^2 / nu, 0.01 h / reference speed),
   // a penalization boundary layer sqrt(nu eta) of h / 10 at most (below the grid's error)
   Real penalty_time_s = 0;
@@ -154,12 +165,16 @@ public:
   // momentum balance of the fluid in the box [lo, hi] (snapped to cell faces) around a body:
   // the force the fluid inside exerts on whatever it encloses, from the surface fluxes of
   // momentum, pressure and viscous stress at the current fields, minus the change of the
-  // box's momentum since the previous call (first call: the flux part only) [N/m in 2D]
+  // box's momentum since the previous call (first call: the flux part only) [N/m in 2D].
+  // With the vorticity sponge it also takes out what the sponge moved in the box since the
+  // previous call, at the current masks: exact when it is called after every step, as
+  // run_flow does
   VecD<dim> control_volume_force(const VecD<dim> &lo, const VecD<dim> &hi);
 
   // memory the solver will hold for a grid of that size [B]
   static std::size_t estimate_bytes(const IndexD<dim> &cells, int threads = 1,
-                                    bool incremental_pressure = true);
+                                    bool incremental_pressure = true,
+                                    bool vorticity_sponge = false);
 
 private:
   struct PenaltyFace {
@@ -183,7 +198,8 @@ public:
     bool carry_started = false;
     Real time = 0, body_speed = 0;
     FlowDiagnostics diag;
-    VecD<dim> cv_momentum = VecD<dim>::Zero();
+    VecD<dim> cv_momentum = VecD<dim>::Zero(), cv_shift = VecD<dim>::Zero();
+    Field cv_psi;
     Real cv_time = -1;
   };
   void save(Checkpoint &cp) const;
@@ -198,7 +214,9 @@ private:
   // the sum)
   void project_combine(Real dt, Real weight, Real a0);
   void apply_last_pressure(Real dt); // w -= dt grad p_last_ (incremental_pressure)
-  void measure(Real dt);             // diagnostics
+  // vorticity_sponge: omega <- omega exp(-chi_sp dt / eta_sp) in u, then mean(u) = U_inf(t)
+  void damp_vorticity(Real dt, Real t);
+  void measure(Real dt); // diagnostics
   Real chi_of(Real d) const;
 
   FlowConfig<dim> cfg_;
@@ -229,6 +247,12 @@ private:
   // control volume state
   VecD<dim> cv_momentum_ = VecD<dim>::Zero();
   Real cv_time_ = -1;
+  // the vorticity sponge's changes of the flow since the last control-volume call: the sum of
+  // its uniform shifts of the mean flow [m/s] and of its streamfunctions (n0 x n1 at the cell
+  // corners, 2D; empty without the vorticity sponge) [m^2/s]. They move the box's fluid
+  // without any flux through its surface, and the balance takes them out
+  VecD<dim> cv_shift_ = VecD<dim>::Zero();
+  Field cv_psi_;
 };
 
 extern template class FlowSolver<2>;

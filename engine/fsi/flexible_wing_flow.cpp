@@ -152,6 +152,7 @@ FlexibleWingFlow::FlexibleWingFlow(const FlexibleWingSetup &setup, const FlapCon
   fc.viscosity_m2_s = S.air_viscosity_m2_s;
   fc.sponge_width_m = S.sponge_chords * c;
   fc.sponge_time_s = S.sponge_time_s;
+  fc.vorticity_sponge = S.vorticity_sponge;
   fc.reference_speed_m_s = U;
   fc.far_field = [this](Real) { return wind_; };
   fc.cfl = S.cfl;

@@ -114,6 +114,9 @@ struct FlexibleWingSetup {
   Real sponge_chords = 1.5;
   // the sponge's relaxation time eta_sp [s]; 0: the solver's default, 0.1 w / U
   Real sponge_time_s = 0;
+  // the sponge damps the vorticity (cfd::FlowConfig::vorticity_sponge) instead of relaxing the
+  // velocity to the wind; false in every recorded seed 001 result
+  bool vorticity_sponge = false;
   Real mask_thickness_cells = 4; // drawn thickness of the chord (>= the solver's minimum)
   Real cfl = 0.6;                // target, with twice U as the speed bound
   int threads = 1;

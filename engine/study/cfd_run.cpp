@@ -445,7 +445,8 @@ RunResult run_cfd(const RunConfig &cfg, const RunControl &control) {
         {"domain_y_m", {o0.y(), o0.y() + ny * h}},
         {"sponge_width_m", cc.flow.sponge_width_m},
         {"penalty_time_s", solver.penalty_time()},
-        {"sponge_time_s", solver.sponge_time()}}},
+        {"sponge_time_s", solver.sponge_time()},
+        {"sponge_kind", cc.flow.vorticity_sponge ? "vorticity" : "velocity"}}},
       {"bodies", bodies_out},
       {"fields", fields},
       {"vorticity_snapshot", snapshot}};

@@ -319,6 +319,15 @@ void read_cfd(Reader &rd, RunConfig &cfg) {
     rd.fail(c + "/sponge_time_s", "must be a positive time [s]");
   else if (rd.has(c + "/sponge_time_s") && sp == 0)
     rd.fail(c + "/sponge_time_s", "has no sponge to act in (/cfd/sponge_width_m is 0)");
+  // what the sponge relaxes: the velocity (the solver's default) or the vorticity
+  // (FlowConfig::vorticity_sponge, docs/CFD.md "Vorticity sponge")
+  const std::string sponge_kind = rd.str_or(c + "/sponge_kind", "velocity");
+  if (sponge_kind == "vorticity")
+    cc.flow.vorticity_sponge = true;
+  else if (sponge_kind != "velocity")
+    rd.fail(c + "/sponge_kind", "must be velocity or vorticity, not " + sponge_kind);
+  if (rd.has(c + "/sponge_kind") && sp == 0)
+    rd.fail(c + "/sponge_kind", "has no sponge to act in (/cfd/sponge_width_m is 0)");
   // the solver's default, the pressure increment; false: the plain projection of results
   // before 2026-12-21 (docs/CFD.md "Time splitting at the body")
   cc.flow.incremental_pressure = rd.bool_or(c + "/incremental_pressure", true);

@@ -113,6 +113,12 @@ TEST(FlowRun, EstimateFollowsTheTimeStepRule) {
   // pressure increment (the default) and the FFT buffers
   EXPECT_GT(e.bytes, 512u * 256 * 12 * 8);
   EXPECT_EQ(e.bytes, FlowSolver<2>::estimate_bytes({512, 256}, 1, false) + 512u * 256 * 8);
+  // the vorticity sponge's summed streamfunction, one field more (only with a sponge)
+  FlowConfig<2> v = c;
+  v.vorticity_sponge = true;
+  EXPECT_EQ(estimate_flow(v, 10.0, 1.5).bytes, e.bytes);
+  v.sponge_width_m = 1;
+  EXPECT_EQ(estimate_flow(v, 10.0, 1.5).bytes, e.bytes + 512u * 256 * 8);
   c.threads = 2;
   const auto e2 = estimate_flow(c, 10.0, 1.5);
   EXPECT_NEAR(e2.seconds, e.seconds / (1 + kThreadGain), 1e-9);

@@ -237,6 +237,82 @@ struct Cylinder {
   }
 };
 
+// the vorticity sponge (FlowConfig::vorticity_sponge) after one step: the same step without a
+// sponge, with the vorticity at every cell corner times exp(-chi_sp dt / eta_sp), chi_sp the
+// documented ramp at the corner, up to one constant (the removed mean, which no periodic
+// streamfunction carries), and the mean velocity the far field's
+TEST(VorticitySponge, DampsTheVorticityByExpMinusChiDtOverEtaAndSetsTheMeanFlow) {
+  const int n = 64;
+  const Real w = 1.2, eta = 0.02;
+  FlowConfig<2> c = periodic_box(n, 0.01);
+  c.far_field = [](Real) { return VecD<2>(0.5, 0.1); };
+  c.sponge_width_m = w;
+  c.sponge_time_s = eta;
+  c.vorticity_sponge = true;
+  FlowConfig<2> plain = c;
+  plain.sponge_width_m = 0;
+  plain.vorticity_sponge = false;
+  FlowSolver<2> a(c), b(plain);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<Real> U(-1, 1);
+  std::vector<std::array<Real, 4>> modes;
+  for (int k = 0; k < 6; ++k)
+    modes.push_back({U(rng), U(rng), std::round(1 + 2 * std::abs(U(rng))), std::round(3 * U(rng))});
+  const auto field = [&](const VecD<2> &x) {
+    VecD<2> v(0.3, -0.2);
+    for (const auto &m : modes)
+      v += VecD<2>(m[0], m[1]) * std::sin(m[2] * x[0] + m[3] * x[1] + m[0]);
+    return v;
+  };
+  a.set_velocity(field);
+  b.set_velocity(field);
+  const Real dt = 0.01; // dt / eta = 0.5: a visible decay
+  ASSERT_EQ(a.step(dt), StepStatus::kOk);
+  ASSERT_EQ(b.step(dt), StepStatus::kOk);
+  std::vector<Real> wa, wb;
+  a.vorticity(wa);
+  b.vorticity(wb);
+  const auto &g = a.grid();
+  const Real L = g.length(0), h = g.h();
+  const auto ramp = [&](Real x) {
+    const Real s = std::min(x, L - x);
+    return s < w ? 0.5 * (1 + std::cos(kPi * std::max(s, 0.0) / w)) : 0.0;
+  };
+  Real lo = 1e300, hi = -1e300, peak = 0, damped = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const std::size_t k = static_cast<std::size_t>(j * n + i);
+      const Real chi = std::max(ramp((i + 1) * h), ramp((j + 1) * h)); // the corner's
+      const Real r = wa[k] - wb[k] * std::exp(-chi * dt / eta);
+      lo = std::min(lo, r);
+      hi = std::max(hi, r);
+      peak = std::max(peak, std::abs(wb[k]));
+      if (chi > 0.9)
+        damped = std::max(damped, std::abs(wb[k] - wa[k]));
+    }
+  EXPECT_LT(hi - lo, 1e-10 * peak) << "omega_sponge = omega exp(-chi dt / eta) + const";
+  EXPECT_GT(damped, 0.2 * peak) << "the sponge did take vorticity out";
+  Real mean_u = 0, mean_v = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      mean_u += a.velocity(0)[static_cast<std::size_t>(g.index({i, j}))];
+      mean_v += a.velocity(1)[static_cast<std::size_t>(g.index({i, j}))];
+    }
+  EXPECT_NEAR(mean_u / (n * n), 0.5, 1e-12);
+  EXPECT_NEAR(mean_v / (n * n), 0.1, 1e-12);
+  EXPECT_LT(a.diagnostics().max_divergence_1_s, 1e-10);
+}
+
+TEST(VorticitySponge, IsRefusedIn3D) {
+  FlowConfig<3> c;
+  c.cells = {8, 8, 8};
+  c.h_m = 0.1;
+  c.viscosity_m2_s = 0.01;
+  c.sponge_width_m = 0.2;
+  c.vorticity_sponge = true;
+  EXPECT_THROW(FlowSolver<3>{c}, std::invalid_argument);
+}
+
 TEST(CfdPhysics, CylinderPenalizationAndControlVolumeForcesAgreeAtRe40) {
   FlowSolver<2> s(Cylinder{}.config(10, 40));
   RigidBody2 body = fixed_cylinder();
@@ -278,6 +354,36 @@ TEST(CfdPhysics, CylinderPenalizationAndControlVolumeForcesAgreeAtRe40) {
   EXPECT_LT(std::abs(s.velocity(
                 0)[static_cast<std::size_t>(s.grid().index(s.grid().cell_of(VecD<2>(0, 0))))]),
             0.02);
+}
+
+// with the vorticity sponge the two force measurements still agree: the balance takes out what
+// the sponge moves in the box (the mean-flow shifts and the velocity of the vorticity it
+// removes), and the bodies do not book it (without the box's correction the control volume
+// is 9 % low here; with it, 0.13 % against the velocity sponge's 0.12 % in the test above)
+TEST(CfdPhysics, PenalizationAndControlVolumeForcesAgreeWithTheVorticitySponge) {
+  FlowConfig<2> c = Cylinder{}.config(10, 40);
+  c.vorticity_sponge = true;
+  c.sponge_time_s = 0.05;
+  FlowSolver<2> s(c);
+  RigidBody2 body = fixed_cylinder();
+  s.add_body(&body, false);
+  Real cd = 0, cd_cv = 0;
+  int samples = 0;
+  while (s.time() < 25) {
+    ASSERT_EQ(s.step(s.suggest_dt()), StepStatus::kOk);
+    const VecD<2> F = s.control_volume_force(VecD<2>(-1.5, -1.5), VecD<2>(2, 1.5));
+    if (s.time() > 20) {
+      cd += 2 * s.loads(0).force[0];
+      cd_cv += 2 * F[0];
+      ++samples;
+    }
+  }
+  cd /= samples;
+  cd_cv /= samples;
+  std::printf("Re 40, D/h 10, vorticity sponge: C_D %.4f (control volume %.4f)\n", cd, cd_cv);
+  EXPECT_GT(cd, 1.45);
+  EXPECT_LT(cd, 1.9);
+  EXPECT_NEAR(cd_cv / cd, 1.0, 3e-3);
 }
 
 // The time splitting at the body: the plain projection leaves -dt grad p inside the mask after
@@ -390,9 +496,10 @@ TEST(MovingBody, ForceOfAnAcceleratingCylinderInStillFluidIsItsAddedMass) {
 // no operator new and (without AddressSanitizer) no C allocation from any library in a step,
 // with a moving body, on one thread and on two: FFTW's plans are unbuffered and one thread
 // makes no OpenMP parallel region (libgomp allocates a team for each one-thread region)
-void expect_steps_allocate_nothing(int threads) {
+void expect_steps_allocate_nothing(int threads, bool vorticity_sponge = false) {
   auto config = Cylinder{}.config(8, 100);
   config.threads = threads;
+  config.vorticity_sponge = vorticity_sponge;
   FlowSolver<2> s(config);
   Shape2 plate;
   plate.kind = Shape2::Kind::kPlate;
@@ -421,6 +528,11 @@ void expect_steps_allocate_nothing(int threads) {
 TEST(Step, AllocatesNothingAfterWarmUp) { expect_steps_allocate_nothing(1); }
 
 TEST(Step, AllocatesNothingAfterWarmUpOnTwoThreads) { expect_steps_allocate_nothing(2); }
+
+TEST(Step, AllocatesNothingAfterWarmUpWithTheVorticitySponge) {
+  expect_steps_allocate_nothing(1, true);
+  expect_steps_allocate_nothing(2, true);
+}
 
 TEST(Step, HeapCounterSeesCAllocations) {
   // the counter of the test above can fail: a malloc below operator new is seen

@@ -58,6 +58,14 @@ TEST(CfdRuns, PresetsLoadWithoutAnInsect) {
   EXPECT_TRUE(full.cfd.flow.incremental_pressure);
   plain["cfd"]["incremental_pressure"] = false;
   EXPECT_FALSE(load_config(plain, "").cfd.flow.incremental_pressure);
+  // the presets' vorticity sponge (the coarse one inherits it); without sponge_kind the
+  // velocity sponge
+  EXPECT_TRUE(full.cfd.flow.vorticity_sponge);
+  EXPECT_TRUE(load_config(plain, "").cfd.flow.vorticity_sponge);
+  plain["cfd"].erase("sponge_kind");
+  EXPECT_FALSE(load_config(plain, "").cfd.flow.vorticity_sponge);
+  plain["cfd"]["sponge_kind"] = "velocity";
+  EXPECT_FALSE(load_config(plain, "").cfd.flow.vorticity_sponge);
   EXPECT_EQ(full.cfd.flow.threads, 2);
   // the full case is well inside the server's default limits; its work goes by cell steps
   EXPECT_TRUE(cfd_limit_problems(full.cfd, kDefaultMaxCfdMemoryBytes, kMaxWork).empty());
@@ -275,12 +283,14 @@ TEST(CfdRuns, BadSpecsNameTheirPointers) {
   EXPECT_TRUE(has_at(with("/cfd/sponge_time_s", 0), "/cfd/sponge_time_s"));
   EXPECT_TRUE(has_at(with("/cfd/sponge_time_s", -0.1), "/cfd/sponge_time_s"));
   EXPECT_TRUE(has_at(with("/cfd/incremental_pressure", 1), "/cfd/incremental_pressure"));
+  EXPECT_TRUE(has_at(with("/cfd/sponge_kind", "pressure"), "/cfd/sponge_kind"));
   {
     Json s = resolve_spec(coarse());
     s["cfd"]["sponge_width_m"] = 0;
     s["cfd"]["far_field_m_s"] = {0, 0};
     s["cfd"]["sponge_time_s"] = 0.05;
     EXPECT_TRUE(has_at(problems(s), "/cfd/sponge_time_s"));
+    EXPECT_TRUE(has_at(problems(s), "/cfd/sponge_kind")); // the coarse preset's vorticity
   }
   // non-positive sizes (the schema and the reader both name them)
   EXPECT_TRUE(has_at(with("/cfd/bodies/0/shape/diameter_m", -1), "/cfd/bodies/0/shape/diameter_m"));
