@@ -897,6 +897,14 @@ VecD<dim> FlowSolver<dim>::control_volume_force(const VecD<dim> &lo_x, const Vec
   // upper one (hi - 1), trapezoidal weights 1/2 on the two planes
   VecD<dim> momentum = VecD<dim>::Zero();
   VecD<dim> volume = VecD<dim>::Zero(); // the same weights' sum per component [m^3/m in 2D]
+  // with the vorticity sponge: the momentum its removed vorticity's velocity (curl psi, psi
+  // summed since the last call) put on the same faces with the same weights [N s/m in 2D]
+  VecD<dim> swept = VecD<dim>::Zero();
+  const Idx n0 = grid_.n(0), n1 = grid_.n(1);
+  // the sponge's velocity change at face (i, j) of component a [m/s] (2D)
+  const auto sponge_du = [&](int a, Idx i, Idx j) {
+    return -streamfunction_velocity(cv_psi_.data(), n0, n1, 1 / h, a, i, j);
+  };
   for (int a = 0; a < dim; ++a) {
     IndexD<dim> a_lo = lo, a_hi = hi;
     for (int d = 0; d < dim; ++d)
@@ -911,6 +919,9 @@ VecD<dim> FlowSolver<dim>::control_volume_force(const VecD<dim> &lo_x, const Vec
               : 1.0;
       momentum[a] += wgt * rho * ua[static_cast<std::size_t>(grid_.index(i))] * dv;
       volume[a] += wgt * dv;
+      if constexpr (dim == 2)
+        if (!cv_psi_.empty())
+          swept[a] += wgt * rho * sponge_du(a, i[0], i[1]) * dv;
     });
   }
   // fluxes through the planes normal to b at lo_b (n = -1) and hi_b (n = +1)
@@ -981,36 +992,18 @@ VecD<dim> FlowSolver<dim>::control_volume_force(const VecD<dim> &lo_x, const Vec
   // shifts of the mean flow (a uniform body force of the periodic box) and the velocity of
   // the vorticity it took out (curl psi, with psi summed since the last call), on the box's
   // faces with the momentum's weights, less the part inside the masks
-  VecD<dim> shifted = VecD<dim>::Zero();
+  VecD<dim> shifted = swept;
   for (int a = 0; a < dim; ++a)
-    shifted[a] = rho * cv_shift_[a] * (volume[a] - inside_volume[a]);
+    shifted[a] += rho * cv_shift_[a] * (volume[a] - inside_volume[a]);
   if constexpr (dim == 2) {
     if (!cv_psi_.empty()) {
-      const Idx n0 = grid_.n(0), n1 = grid_.n(1);
-      // the sponge's velocity change at face (i, j) of component a [m/s]
-      const auto du = [&](int a, Idx i, Idx j) {
-        return -streamfunction_velocity(cv_psi_.data(), n0, n1, 1 / h, a, i, j);
-      };
-      for (int a = 0; a < dim; ++a) {
-        IndexD<dim> a_lo = lo, a_hi = hi;
-        for (int d = 0; d < dim; ++d)
-          a_hi[static_cast<std::size_t>(d)] -= 1;
-        a_lo[static_cast<std::size_t>(a)] = lo[static_cast<std::size_t>(a)] - 1;
-        for_each_index<dim>(a_lo, a_hi, [&](const IndexD<dim> &i) {
-          const int ia = i[static_cast<std::size_t>(a)];
-          const Real wgt =
-              (ia == a_lo[static_cast<std::size_t>(a)] || ia == a_hi[static_cast<std::size_t>(a)])
-                  ? 0.5
-                  : 1.0;
-          shifted[a] += wgt * rho * du(a, i[0], i[1]) * dv;
-        });
+      for (int a = 0; a < dim; ++a)
         for (const auto &e : pen_[static_cast<std::size_t>(a)]) {
           if (!encloses(static_cast<std::size_t>(e.body)))
             continue;
           const IndexD<dim> c = cell_index(grid_, e.index);
-          shifted[a] -= rho * e.chi * du(a, c[0], c[1]) * dv;
+          shifted[a] -= rho * e.chi * sponge_du(a, c[0], c[1]) * dv;
         }
-      }
       std::fill(cv_psi_.begin(), cv_psi_.end(), 0.0);
     }
   }
