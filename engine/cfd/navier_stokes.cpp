@@ -556,19 +556,10 @@ template <int dim> void FlowSolver<dim>::damp_vorticity(Real dt, Real t) {
     // the fluid inside the masks moved with the rest, by no force of the body's: its momentum
     // at the last step's end moves too (as in add_uniform_velocity), or the bodies would book
     // the change as a load
-    const Real rho_dv = cfg_.density_kg_m3 * grid_.cell_volume();
     for (int a = 0; a < dim; ++a)
       for (const auto &e : pen_[static_cast<std::size_t>(a)]) {
         const IndexD<dim> c = cell_index(grid_, e.index);
-        const Real d = -streamfunction_velocity(psi, n0, n1, inv_h, a, c[0], c[1]);
-        const std::size_t b = static_cast<std::size_t>(e.body);
-        VecD<dim> mv = VecD<dim>::Zero();
-        mv[a] = rho_dv * e.chi * d;
-        const VecD<dim> x = grid_.face(c, a);
-        carry_prev_[b].force += mv;
-        carry_prev_[b].moment += cross3<dim>(x - bodies_[b]->reference_point(), mv);
-        if (sampling_[b])
-          bodies_[b]->shift_inside_momentum(x, mv);
+        move_inside_momentum(e, a, -streamfunction_velocity(psi, n0, n1, inv_h, a, c[0], c[1]));
       }
     // the mean flow, which the vorticity does not set: a uniform shift to U_inf(t), booked on
     // no body (add_uniform_velocity moves the masks' inside momentum with it)
@@ -777,18 +768,21 @@ template <int dim> void FlowSolver<dim>::add_uniform_velocity(const VecD<dim> &d
       x += du[a];
   // the fluid inside the masks moves with the rest: its momentum at the last step's end
   // changes too, or the next step would book the shift as a force on the bodies
-  const Real rho_dv = cfg_.density_kg_m3 * grid_.cell_volume();
   for (int a = 0; a < dim; ++a)
-    for (const auto &e : pen_[static_cast<std::size_t>(a)]) {
-      const std::size_t b = static_cast<std::size_t>(e.body);
-      VecD<dim> mv = VecD<dim>::Zero();
-      mv[a] = rho_dv * e.chi * du[a];
-      const VecD<dim> x = grid_.face(cell_index(grid_, e.index), a);
-      carry_prev_[b].force += mv;
-      carry_prev_[b].moment += cross3<dim>(x - bodies_[b]->reference_point(), mv);
-      if (sampling_[b])
-        bodies_[b]->shift_inside_momentum(x, mv);
-    }
+    for (const auto &e : pen_[static_cast<std::size_t>(a)])
+      move_inside_momentum(e, a, du[a]);
+}
+
+template <int dim>
+void FlowSolver<dim>::move_inside_momentum(const PenaltyFace &e, int a, Real du) {
+  const std::size_t b = static_cast<std::size_t>(e.body);
+  VecD<dim> mv = VecD<dim>::Zero();
+  mv[a] = cfg_.density_kg_m3 * grid_.cell_volume() * e.chi * du;
+  const VecD<dim> x = grid_.face(cell_index(grid_, e.index), a);
+  carry_prev_[b].force += mv;
+  carry_prev_[b].moment += cross3<dim>(x - bodies_[b]->reference_point(), mv);
+  if (sampling_[b])
+    bodies_[b]->shift_inside_momentum(x, mv);
 }
 
 template <int dim> void FlowSolver<dim>::save(Checkpoint &cp) const {

@@ -216,6 +216,9 @@ private:
   void apply_last_pressure(Real dt); // w -= dt grad p_last_ (incremental_pressure)
   // vorticity_sponge: omega <- omega exp(-chi_sp dt / eta_sp) in u, then mean(u) = U_inf(t)
   void damp_vorticity(Real dt, Real t);
+  // the fluid at mask face e moved by du [m/s] along a without the body: its momentum at the
+  // last step's end moves too, so the next step books no load for it
+  void move_inside_momentum(const PenaltyFace &e, int a, Real du);
   void measure(Real dt); // diagnostics
   Real chi_of(Real d) const;
 
