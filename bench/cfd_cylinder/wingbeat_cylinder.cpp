@@ -7,7 +7,7 @@
 // usage: wb_cfd_cylinder OUT.csv [--ppd N] [--x0 X] [--x1 X] [--half-height Y] [--sponge W]
 //                        [--sponge-time ETA_SP] [--cfl C] [--threads T] [--end T] [--kick-omega W]
 //                        [--re 100]
-//                        [--mask-width 1] [--mask-offset 0.5] [--incremental-pressure 1|0]
+//                        [--mask-width 1] [--mask-offset 0.4] [--incremental-pressure 1|0]
 //                        [--vorticity-sponge 0|1]
 //                        [--kick-from 0] [--kick-time 2]
 //                        [--kick-ramp 1] [--profile U.csv] [--profile-window 30]
@@ -45,7 +45,7 @@ int main(int argc, char **argv) {
                  "usage: %s OUT.csv [--ppd 24] [--x0 -32] [--x1 20] [--half-height 16] "
                  "[--sponge 2] [--sponge-time 0.05] [--cfl 0.5] [--threads 1] [--end 80] "
                  "[--kick-omega 1] [--re 100] "
-                 "[--mask-width 1] [--mask-offset 0.5] [--incremental-pressure 1] "
+                 "[--mask-width 1] [--mask-offset 0.4] [--incremental-pressure 1] "
                  "[--vorticity-sponge 1] "
                  "[--profile U.csv] [--profile-window 30]\n",
                  argv[0]);
@@ -55,7 +55,8 @@ int main(int argc, char **argv) {
   double sponge_time = 0.05;  // eta_sp [s]; 0: the solver's default 0.1 w / U
   std::string profile;        // CSV of the time-mean u along x; empty: none
   double profile_window = 30; // the last time units it averages over
-  double mask_width = 1, mask_offset = 0.5, kick_from = 0, kick_time = 2, kick_ramp = 1;
+  double mask_width = 1, mask_offset = FlowConfig<2>{}.mask_offset, kick_from = 0, kick_time = 2,
+         kick_ramp = 1;
   bool incremental = FlowConfig<2>{}.incremental_pressure; // the solver's default
   // the vorticity sponge by default (not the solver's default): its answer does not wander
   // with eta_sp and the box as the velocity sponge's does (cfd_cylinder.md "The vorticity

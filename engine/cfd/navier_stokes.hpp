@@ -70,10 +70,11 @@ template <int dim> struct FlowConfig {
   Real penalty_time_s = 0;
   Real mask_half_width_cells = 1; // smoothing half-width eps of the mask over h [-]
   // where the smoothing band sits: chi = S(d + offset eps), S the band about 0; 1 puts the
-  // whole band inside the body, 0 centres it on the surface. 0.5 (three quarters inside) has
-  // the smallest boundary error measured: the Re = 100 cylinder's St is the same to 0.1 % at
-  // 16, 24 and 32 cells per D, where 1 puts it 2.8 % high at 16 (docs/CFD.md "Mask")
-  Real mask_offset = 0.5;
+  // whole band inside the body, 0 centres it on the surface. 0.4 is where the steady Re = 40
+  // cylinder's drag stops changing with the grid (C_D the same to 0.1 % at 16, 24 and 32
+  // cells per D: no first-order boundary error left), calibrated by
+  // bench/cfd_cylinder/mask_offset.sh, not on the Re = 100 validation (docs/CFD.md "Mask")
+  Real mask_offset = 0.4;
   // pressure-increment projection (the default): every stage applies the last stage's
   // pressure gradient before the penalization and the sponge, and the projection solves for
   // the increment only. The plain projection (false) leaves -dt grad p inside the mask after

@@ -16,9 +16,9 @@ namespace wb {
 namespace {
 
 // cells across the thinnest part of a body, and along its largest size, below which the mask
-// cannot represent it: the mask's band reaches 1.5 cells inside the surface (offset 0.5), so a
-// body thinner than 3 cells never reaches chi = 1 and is partly porous; 4 keep a solid core of
-// a cell (FlowSolver::min_solid_thickness(), docs/CFD.md "Mask")
+// cannot represent it: the mask's band reaches 1.4 cells inside the surface (offset 0.4), so
+// a body thinner than 2.8 cells never reaches chi = 1 and is partly porous; 4 keep a solid
+// core of a cell (FlowSolver::min_solid_thickness(), docs/CFD.md "Mask")
 constexpr Real kMinCellsAcrossThickness = 4;
 constexpr Real kMinCellsAlongSize = 8;
 constexpr int kMinCellsPerDirection = 16;

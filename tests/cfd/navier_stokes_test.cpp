@@ -458,39 +458,53 @@ TEST(CfdPhysics, CheckpointRepeatsTheStepsWithThePressureIncrement) {
 TEST(MovingBody, ForceOfAnAcceleratingCylinderInStillFluidIsItsAddedMass) {
   // a circle accelerated from rest in still fluid: F = -(m_a + m_f) a at first, where the
   // added mass m_a = rho pi R^2 and the displaced fluid mass rho pi R^2 (the fluid inside is
-  // carried with it and removed by the inside-momentum correction)
-  FlowConfig<2> c;
-  c.h_m = 1.0 / 16;
-  c.cells = {128, 128};
-  c.origin_m = VecD<2>(-4, -4);
-  c.viscosity_m2_s = 1e-3;
-  c.sponge_width_m = 0.5;
-  c.reference_speed_m_s = 0.2;
-  FlowSolver<2> s(c);
-  const Real accel = 1.0; // [m/s^2], for t < 0.2
-  Shape2 circle;
-  circle.a = 0.5;
-  RigidBody2 body(circle, [=](Real t) {
-    Pose2 p;
-    p.centre = Eigen::Vector2d(0.5 * accel * t * t, 0);
-    p.velocity = Eigen::Vector2d(accel * t, 0);
-    return p;
-  });
-  s.add_body(&body, true);
-  Real fsum = 0;
-  int n = 0;
-  while (s.time() < 0.2) {
-    ASSERT_EQ(s.step(std::min(s.suggest_dt(), 0.005)), StepStatus::kOk);
-    if (s.time() > 0.05) {
-      fsum += s.loads(0).force[0];
-      ++n;
-    }
-  }
+  // carried with it and removed by the inside-momentum correction). Returns the mean force
+  // over 0.05 < t < 0.2 s over -m_a a, at D/h = 2 cells_per_radius
+  const Real accel = 1.0;        // [m/s^2], for t < 0.2
   const Real added = kPi * 0.25; // rho pi R^2 [kg/m]
-  // potential flow: -m_a a; the smoothed mask adds about a cell to the radius
-  EXPECT_NEAR(fsum / n / (-added * accel), 1.0, 0.25);
+  auto force_over_added_mass = [&](int cells_per_radius, Real &power_W) {
+    FlowConfig<2> c;
+    c.h_m = 0.5 / cells_per_radius;
+    c.cells = {16 * cells_per_radius, 16 * cells_per_radius}; // 8 x 8 m
+    c.origin_m = VecD<2>(-4, -4);
+    c.viscosity_m2_s = 1e-3;
+    c.sponge_width_m = 0.5;
+    c.reference_speed_m_s = 0.2;
+    FlowSolver<2> s(c);
+    Shape2 circle;
+    circle.a = 0.5;
+    RigidBody2 body(circle, [=](Real t) {
+      Pose2 p;
+      p.centre = Eigen::Vector2d(0.5 * accel * t * t, 0);
+      p.velocity = Eigen::Vector2d(accel * t, 0);
+      return p;
+    });
+    s.add_body(&body, true);
+    Real fsum = 0;
+    int n = 0;
+    while (s.time() < 0.2) {
+      EXPECT_EQ(s.step(std::min(s.suggest_dt(), 0.005)), StepStatus::kOk);
+      if (s.time() > 0.05) {
+        fsum += s.loads(0).force[0];
+        ++n;
+      }
+    }
+    power_W = s.loads(0).power_W;
+    return fsum / n / (-added * accel);
+  };
+  Real power16 = 0, power32 = 0;
+  const Real r16 = force_over_added_mass(8, power16), r32 = force_over_added_mass(16, power32);
+  // the smoothed mask makes the body larger by a fraction of a cell, an error of first order
+  // in h (1.258 and 1.160 at D/h 16 and 32 with mask offset 0.4)
+  EXPECT_GT(r16, r32);
+  EXPECT_GT(r32, 1.0);
+  // the first-order limit is potential flow's -m_a a plus the start-up viscous layer's force
+  // and the box's, about 6 % here (1.063; 1.052 at offset 0.5). Without the inside-momentum
+  // correction the fluid carried inside would add its own mass, for a limit near 2
+  EXPECT_NEAR(2 * r32 - r16, 1.0, 0.1);
   // and the body does work on the fluid: power = -F u > 0
-  EXPECT_GT(s.loads(0).power_W, 0);
+  EXPECT_GT(power16, 0);
+  EXPECT_GT(power32, 0);
 }
 
 // no operator new and (without AddressSanitizer) no C allocation from any library in a step,
