@@ -1,17 +1,17 @@
 #!/usr/bin/env bash
 # Calibrates the mask offset (FlowConfig::mask_offset, docs/CFD.md "Mask") on a case that is
 # not the Re = 100 validation: the steady cylinder at Re = 40. For each offset it runs three
-# grids on the same box. The offset at which C_D does not change from 16 to 32 cells per D has
-# no first-order boundary error left: the penalized boundary acts where the geometric one is.
-# It is read off where C_D(16) - C_D(32) crosses zero between two neighbouring offsets
-# (linear interpolation). No reference value enters.
+# grids on the same box. At the offset where C_D does not change from 16 to 32 cells per D,
+# C_D's first-order change with the grid vanishes. It is read off where C_D(16) - C_D(32)
+# crosses zero between two neighbouring offsets (linear interpolation; give the offsets in
+# ascending order). No reference value enters.
 #
 # The fitted C_inf of every offset should be the same limit (they are to about 1 % on this
 # box); the fit's a term itself is too noisy over three grids to locate the zero, so the
 # criterion is the plain change from 16 to 32 cells per D.
 #
 # usage: bench/cfd_cylinder/mask_offset.sh OUTDIR [OFFSET...]   (default 0.25 0.375 0.4 0.43 0.5 0.75)
-#   Two runs at a time (one core each); about an hour on two cores for the default six offsets
+#   Two runs at a time (one core each); about 40 min on two cores for the default six offsets
 #   (16, 24 and 32 cells per D, x in [-12, 20] D, y in [-12, 12] D, vorticity sponge, t = 60).
 #   Needs the wb_cfd_cylinder target (WB_CFD_CYLINDER overrides its path). Runs already in
 #   OUTDIR (a CSV reaching t = 60) are reused.
@@ -29,7 +29,7 @@ export bin out
 for p in 32 24 16; do
   for o in "${offsets[@]}"; do
     f="$out/re40_o${o}_p${p}.csv"
-    if [ -f "$f" ] && awk -F, 'END { exit !($1 >= 59.99) }' "$f"; then continue; fi
+    if [ -f "$f" ] && awk -F, 'NR > 1 { t = $1 + 0 } END { exit !(t >= 59.99) }' "$f"; then continue; fi
     echo "$o $p"
   done
 done | xargs -r -P 2 -n 2 sh -c '"$bin" "$out/re40_o$0_p$1.csv" --re 40 --kick-omega 0 \
