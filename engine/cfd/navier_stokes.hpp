@@ -72,7 +72,7 @@ template <int dim> struct FlowConfig {
   // where the smoothing band sits: chi = S(d + offset eps), S the band about 0; 1 puts the
   // whole band inside the body, 0 centres it on the surface. 0.4 is where the steady Re = 40
   // cylinder's drag stops changing with the grid (C_D the same to 0.1 % at 16, 24 and 32
-  // cells per D: no first-order boundary error left), calibrated by
+  // cells per D: its first-order change with h vanishes), calibrated by
   // bench/cfd_cylinder/mask_offset.sh, not on the Re = 100 validation (docs/CFD.md "Mask")
   Real mask_offset = 0.4;
   // pressure-increment projection (the default): every stage applies the last stage's
